@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.20)
+project(blobcast LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+find_package(OpenCL REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+# OpenImageIO's CMake config on Debian 12 points at a missing /usr/include/opencv4.
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+find_path(GLM_INCLUDE_DIR glm/glm.hpp REQUIRED)
+
+add_compile_options(-Wall -Wextra -Werror=switch -Werror=return-type)
+
+# Kernel sources, embedded into the binary.
+file(GLOB KERNEL_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cl_kernels/*.h ${CMAKE_SOURCE_DIR}/cl_kernels/*.cl)
+set(EMBEDDED ${CMAKE_BINARY_DIR}/generated/kernel_sources_embedded.cpp)
+add_custom_command(
+  OUTPUT ${EMBEDDED}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${EMBEDDED} "-DFILES=${KERNEL_FILES}" -P ${CMAKE_SOURCE_DIR}/cmake/EmbedKernels.cmake
+  DEPENDS ${KERNEL_FILES} ${CMAKE_SOURCE_DIR}/cmake/EmbedKernels.cmake
+  COMMENT "Embedding OpenCL kernel sources"
+  VERBATIM)
+
+add_library(blobcast_core STATIC
+  host/core/shared_types_check.cpp
+  host/scene/scene.cpp
+  host/cl/cl_runtime.cpp
+  host/render/frame_setup.cpp
+  host/render/renderer.cpp
+  host/io/image_output.cpp
+  ${EMBEDDED})
+target_include_directories(blobcast_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/cl_kernels ${GLM_INCLUDE_DIR})
+target_compile_definitions(blobcast_core PUBLIC CL_TARGET_OPENCL_VERSION=120)
+target_link_libraries(blobcast_core PUBLIC OpenCL::OpenCL nlohmann_json::nlohmann_json PkgConfig::OIIO)
+
+add_executable(blobcast tools/blobcast_main.cpp)
+target_link_libraries(blobcast PRIVATE blobcast_core)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

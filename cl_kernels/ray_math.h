@@ -1,0 +1,598 @@
+/* Per-ray root finding for F(t·d) = T: the node cache, point and interval evaluation of
+ * the field along the ray, Newton iteration, the certified interval search, normals and
+ * shading. Compiled as OpenCL C (device) and as C++ (host reference, float and double).
+ * No include guard: the C++ side includes it once per precision namespace.
+ *
+ * Every ray starts at the camera, which is the local origin: node centres arrive relative
+ * to it, so a scene far from the world origin loses no precision. Along the ray a node is a
+ * 1-D quadratic: q(t) = (t - b)^2 / R^2 + h / R^2, with b the closest approach and h the
+ * squared perpendicular distance. */
+
+#ifndef BC_RAY_CAPACITY
+#define BC_RAY_CAPACITY 64 /* nodes a ray keeps in private memory; past it, evaluation streams */
+#endif
+#define BC_WINDOW_SHRINKS 12   /* halvings of the ray window before streaming from the tile list */
+#define BC_NEWTON_GUESSES 4    /* Blinn-style initial guesses tried per span cluster */
+#define BC_INTERVAL_STACK 48
+
+typedef struct {
+  real b;      /* closest approach along the ray */
+  real inv_r2; /* 1 / R^2 */
+  real hq;     /* h / R^2 */
+  real s;      /* strength */
+} RayNode;
+
+typedef struct {
+  RayNode rec[BC_RAY_CAPACITY];
+  real hull_in[BC_RAY_CAPACITY];  /* hull span on the ray; BC_REAL_MAX: no hull */
+  real hull_out[BC_RAY_CAPACITY];
+  real guess[BC_RAY_CAPACITY];    /* Blinn-style initial guess: entry of the node's own iso-sphere */
+  int order[BC_RAY_CAPACITY];     /* cache indices sorted by hull entry */
+  int count;                      /* entries in the cache */
+  int streaming;                  /* 1: the window holds more nodes than the cache */
+  vec3r dir;
+  BC_GLOBAL const NodeT* nodes;
+  BC_GLOBAL const uint* list;     /* the tile's node indices */
+  uint list_count;
+  uint evaluations;
+} RaySet;
+
+typedef struct {
+  real t;
+  vec3r normal;
+  int status;
+  uint iterations;
+  uint evaluations;
+  uint flags;
+} RayResult;
+
+BC_FN vec3r node_centre(BC_GLOBAL const NodeT* n)
+{
+  return make_vec3r(n->centre_radius.x, n->centre_radius.y, n->centre_radius.z);
+}
+
+/* The node as seen by the ray; 0 when the ray misses its support. */
+BC_FN int ray_node_make(BC_GLOBAL const NodeT* n, vec3r dir, RayNode* out, real* h_out)
+{
+  vec3r c = node_centre(n);
+  real b = dot(c, dir);
+  vec3r perp = c - b * dir; /* direct, not |c|^2 - b^2, which cancels for far nodes */
+  real h = dot(perp, perp);
+  real r = n->centre_radius.w;
+  if (h >= r * r) return 0;
+  out->b = b;
+  out->inv_r2 = n->strength_hull.w;
+  out->hq = h * n->strength_hull.w;
+  out->s = n->strength_hull.x;
+  *h_out = h;
+  return 1;
+}
+
+BC_FN int field_sign(real g) { return g > 0 ? 1 : -1; } /* inside iff F > T */
+
+/* ---- point evaluation ------------------------------------------------------------------ */
+
+typedef struct {
+  real s1, s2, d1, d2; /* sum K, sum K^2, and their t-derivatives */
+} FieldAccum;
+
+BC_FN void accum_point(BC_CONSTANT const RenderParams* p, FieldAccum* a, RayNode r, real t)
+{
+  real dt = t - r.b;
+  real q = dt * dt * r.inv_r2 + r.hq;
+  if (q >= 1) return;
+  real k = r.s * kernel_value(p, q);
+  real dk = r.s * kernel_slope(p, q) * 2 * dt * r.inv_r2;
+  a->s1 += k;
+  a->d1 += dk;
+  if (BC_MODE_OF(p) == BC_MODE_RATIO) {
+    a->s2 += k * k;
+    a->d2 += 2 * k * dk;
+  }
+}
+
+/* g = F(t) - T and dg/dt. */
+BC_FN void field_at(BC_CONSTANT const RenderParams* p, RaySet* rs, real t, real* g, real* dg)
+{
+  FieldAccum a = {0, 0, 0, 0};
+  rs->evaluations++;
+  if (!rs->streaming) {
+    for (int i = 0; i < rs->count; ++i) accum_point(p, &a, rs->rec[i], t);
+  } else {
+    for (uint i = 0; i < rs->list_count; ++i) {
+      RayNode r;
+      real h;
+      if (ray_node_make(&rs->nodes[rs->list[i]], rs->dir, &r, &h)) accum_point(p, &a, r, t);
+    }
+  }
+  real T = p->threshold;
+  if (BC_MODE_OF(p) == BC_MODE_SUM) {
+    *g = a.s1 - T;
+    *dg = a.d1;
+  } else if (a.s1 <= 0) {
+    *g = -T;
+    *dg = 0;
+  } else {
+    real f = a.s2 / a.s1;
+    *g = f - T;
+    *dg = (a.d2 - f * a.d1) / a.s1;
+  }
+}
+
+/* ---- interval bounds over a segment [ta, tb] ------------------------------------------- */
+/* Exact per node: q is a parabola in t, so its range over the segment comes from the
+ * closest point and the farther end; k and dk/dq are monotone in q. */
+
+typedef struct {
+  real lo, hi;
+} Interval;
+
+BC_FN Interval interval_mul(Interval a, Interval b)
+{
+  real p0 = a.lo * b.lo, p1 = a.lo * b.hi, p2 = a.hi * b.lo, p3 = a.hi * b.hi;
+  Interval r;
+  r.lo = fmin(fmin(p0, p1), fmin(p2, p3));
+  r.hi = fmax(fmax(p0, p1), fmax(p2, p3));
+  return r;
+}
+
+typedef struct {
+  real klo, khi;  /* the node's contribution s*k over the segment */
+  real dlo, dhi;  /* its t-derivative over the segment */
+} NodeBound;
+
+/* 0 when the node's support does not reach the segment. */
+BC_FN int node_bound(BC_CONSTANT const RenderParams* p, RayNode r, real ta, real tb, NodeBound* nb)
+{
+  real d_near = clamp(r.b, ta, tb) - r.b;
+  real d_far = fmax(fabs(ta - r.b), fabs(tb - r.b));
+  real qmin = d_near * d_near * r.inv_r2 + r.hq;
+  if (qmin >= 1) return 0;
+  real qmax = d_far * d_far * r.inv_r2 + r.hq;
+  real k_near = r.s * kernel_value(p, qmin), k_far = r.s * kernel_value(p, qmax);
+  nb->klo = fmin(k_near, k_far);
+  nb->khi = fmax(k_near, k_far);
+  Interval slope, dq;
+  slope.lo = r.s * kernel_slope(p, qmin);
+  slope.hi = r.s * kernel_slope(p, qmax);
+  if (slope.lo > slope.hi) {
+    real x = slope.lo;
+    slope.lo = slope.hi;
+    slope.hi = x;
+  }
+  dq.lo = 2 * (ta - r.b) * r.inv_r2;
+  dq.hi = 2 * (tb - r.b) * r.inv_r2;
+  Interval d = interval_mul(slope, dq);
+  nb->dlo = d.lo;
+  nb->dhi = d.hi;
+  return 1;
+}
+
+typedef struct {
+  real flo, fhi;  /* F over the segment */
+  real dlo, dhi;  /* dF/dt over the segment (valid when slope_valid) */
+  int slope_valid;
+} SegmentBound;
+
+/* Accumulates one node's bound; `pass` 0 gathers values (and the sum mode's slope),
+ * pass 1 the ratio mode's slope, which needs F's range from pass 0. */
+BC_FN void accum_bound(BC_CONSTANT const RenderParams* p, RayNode r, real ta, real tb, int pass,
+                       SegmentBound* f, real* acc)
+{
+  NodeBound nb;
+  if (!node_bound(p, r, ta, tb, &nb)) return;
+  if (pass == 0) {
+    acc[0] += nb.klo;
+    acc[1] += nb.khi;
+    acc[2] += nb.klo * nb.klo;
+    acc[3] += nb.khi * nb.khi;
+    acc[4] = fmax(acc[4], nb.khi);
+    acc[5] += nb.dlo;
+    acc[6] += nb.dhi;
+  } else {
+    /* d/dt (sum K^2 / sum K) = sum K'_i (2 K_i - F) / sum K */
+    Interval kd, w;
+    kd.lo = nb.dlo;
+    kd.hi = nb.dhi;
+    w.lo = 2 * nb.klo - f->fhi;
+    w.hi = 2 * nb.khi - f->flo;
+    Interval term = interval_mul(kd, w);
+    acc[0] += term.lo;
+    acc[1] += term.hi;
+  }
+}
+
+BC_FN void bound_pass(BC_CONSTANT const RenderParams* p, RaySet* rs, real ta, real tb, int pass,
+                      SegmentBound* f, real* acc)
+{
+  if (!rs->streaming) {
+    for (int i = 0; i < rs->count; ++i) accum_bound(p, rs->rec[i], ta, tb, pass, f, acc);
+  } else {
+    for (uint i = 0; i < rs->list_count; ++i) {
+      RayNode r;
+      real h;
+      if (ray_node_make(&rs->nodes[rs->list[i]], rs->dir, &r, &h)) accum_bound(p, r, ta, tb, pass, f, acc);
+    }
+  }
+}
+
+BC_FN SegmentBound segment_bound(BC_CONSTANT const RenderParams* p, RaySet* rs, real ta, real tb)
+{
+  real acc[7] = {0, 0, 0, 0, 0, 0, 0};
+  SegmentBound f;
+  rs->evaluations++;
+  bound_pass(p, rs, ta, tb, 0, &f, acc);
+  if (BC_MODE_OF(p) == BC_MODE_SUM) {
+    f.flo = acc[0];
+    f.fhi = acc[1];
+    f.dlo = acc[5];
+    f.dhi = acc[6];
+    f.slope_valid = 1;
+    return f;
+  }
+  /* ratio: F is a weighted mean of the K_i, so it never exceeds the largest. */
+  real s1lo = acc[0], s1hi = acc[1];
+  f.slope_valid = 0;
+  f.dlo = 0;
+  f.dhi = 0;
+  if (s1hi <= 0) {
+    f.flo = 0;
+    f.fhi = 0;
+    return f;
+  }
+  f.flo = acc[2] / s1hi;
+  f.fhi = acc[4];
+  if (s1lo > 0) {
+    f.fhi = fmin(f.fhi, acc[3] / s1lo);
+    real dacc[7] = {0, 0, 0, 0, 0, 0, 0};
+    bound_pass(p, rs, ta, tb, 1, &f, dacc);
+    Interval num, inv;
+    num.lo = dacc[0];
+    num.hi = dacc[1];
+    inv.lo = 1 / s1hi;
+    inv.hi = 1 / s1lo;
+    Interval d = interval_mul(num, inv);
+    f.dlo = d.lo;
+    f.dhi = d.hi;
+    f.slope_valid = 1;
+  }
+  return f;
+}
+
+/* ---- root finding ---------------------------------------------------------------------- */
+
+#define BC_SEARCH_NONE 0
+#define BC_SEARCH_FOUND 1
+#define BC_SEARCH_BUDGET 2
+
+/* Refines a bracket [lo, hi] with sign(g(lo)) = s0 != sign(g(hi)): Newton steps that stay
+ * inside the bracket, bisection otherwise. Always converges. */
+BC_FN real refine_bracket(BC_CONSTANT const RenderParams* p, RaySet* rs, real lo, real hi, int s0)
+{
+  real tol = p->hit_tolerance;
+  real t = BC_REAL(0.5) * (lo + hi);
+  for (int it = 0; it < 64 && hi - lo > tol; ++it) {
+    real g, dg;
+    field_at(p, rs, t, &g, &dg);
+    if (field_sign(g) == s0) lo = t;
+    else hi = t;
+    real tn = t - g / dg;
+    if (!(tn > lo && tn < hi)) tn = BC_REAL(0.5) * (lo + hi); /* also catches NaN */
+    if (fabs(tn - t) <= BC_REAL(0.25) * tol) return tn;
+    t = tn;
+  }
+  return BC_REAL(0.5) * (lo + hi);
+}
+
+/* The first t in (a0, b0] where the sign of g leaves s0 (the sign at a0), isolated by
+ * subdividing front to back: a segment is skipped when F's bound excludes T, or when F is
+ * monotone on it and keeps its sign at the far end. Segments below hit_tolerance that keep
+ * their end sign are skipped too (features thinner than the tolerance). */
+BC_FN int interval_search(BC_CONSTANT const RenderParams* p, RaySet* rs, real a0, real b0, int s0,
+                          int* budget, real* t_root)
+{
+  real stack[BC_INTERVAL_STACK];
+  int top = 0;
+  real a = a0, b = b0;
+  real T = p->threshold;
+  real tol = p->hit_tolerance;
+  for (;;) {
+    if (*budget <= 0) return BC_SEARCH_BUDGET;
+    (*budget)--;
+    SegmentBound f = segment_bound(p, rs, a, b);
+    int excluded = s0 < 0 ? (f.fhi <= T) : (f.flo > T);
+    if (!excluded) {
+      int monotone = f.slope_valid && (f.dlo > 0 || f.dhi < 0);
+      if (monotone || b - a <= tol || top == BC_INTERVAL_STACK) {
+        real g, dg;
+        field_at(p, rs, b, &g, &dg);
+        if (field_sign(g) != s0) {
+          *t_root = refine_bracket(p, rs, a, b, s0);
+          return BC_SEARCH_FOUND;
+        }
+      } else {
+        stack[top++] = b;
+        b = BC_REAL(0.5) * (a + b);
+        continue;
+      }
+    }
+    if (top == 0) return BC_SEARCH_NONE;
+    a = b;
+    b = stack[--top];
+  }
+}
+
+/* Newton from t in [A, B]; 1 with *root when |dt| drops below the tolerance, 0 when the
+ * iteration budget runs out or a step leaves the bracket. */
+BC_FN int newton_solve(BC_CONSTANT const RenderParams* p, RaySet* rs, real t, real A, real B,
+                       uint* iterations, real* root)
+{
+  for (int it = 0; it < p->max_newton_iterations; ++it) {
+    real g, dg;
+    field_at(p, rs, t, &g, &dg);
+    (*iterations)++;
+    real tn = t - g / dg;
+    if (!(tn >= A && tn <= B)) return 0; /* left the bracket, or dg = 0 */
+    if (fabs(tn - t) <= p->newton_tolerance) {
+      *root = tn;
+      return 1;
+    }
+    t = tn;
+  }
+  return 0;
+}
+
+/* Gathers the nodes whose support meets [w0, w1] into the cache; returns how many there
+ * are, also beyond the capacity (then the ray set streams from the tile list). */
+BC_FN int ray_gather(RaySet* rs, real w0, real w1, real* hull_begin, real* hull_end)
+{
+  int n = 0;
+  real hb = BC_REAL_MAX, he = -BC_REAL_MAX;
+  for (uint i = 0; i < rs->list_count; ++i) {
+    BC_GLOBAL const NodeT* node = &rs->nodes[rs->list[i]];
+    RayNode r;
+    real h;
+    if (!ray_node_make(node, rs->dir, &r, &h)) continue;
+    real r2 = node->centre_radius.w * node->centre_radius.w;
+    real reach = sqrt(r2 - h);
+    if (r.b + reach < w0 || r.b - reach > w1) continue;
+    real hull = node->strength_hull.y, solo = node->strength_hull.z;
+    real hin = BC_REAL_MAX, hout = BC_REAL_MAX, guess = r.b;
+    if (h < hull * hull) {
+      real hh = sqrt(hull * hull - h);
+      hin = r.b - hh;
+      hout = r.b + hh;
+      hb = fmin(hb, hin);
+      he = fmax(he, hout);
+    }
+    if (h < solo * solo) guess = r.b - sqrt(solo * solo - h);
+    if (n < BC_RAY_CAPACITY) {
+      rs->rec[n] = r;
+      rs->hull_in[n] = hin;
+      rs->hull_out[n] = hout;
+      rs->guess[n] = guess;
+    }
+    ++n;
+  }
+  rs->count = n < BC_RAY_CAPACITY ? n : BC_RAY_CAPACITY;
+  rs->streaming = n > BC_RAY_CAPACITY;
+  *hull_begin = hb;
+  *hull_end = he;
+  /* insertion sort by hull entry: caches are short, and mostly sorted already */
+  for (int i = 0; i < rs->count; ++i) {
+    int k = i;
+    real key = rs->hull_in[i];
+    while (k > 0 && rs->hull_in[rs->order[k - 1]] > key) {
+      rs->order[k] = rs->order[k - 1];
+      --k;
+    }
+    rs->order[k] = i;
+  }
+  return n;
+}
+
+/* One span cluster [A, B] with sign s0 at A. Returns the search result and the root. */
+BC_FN int solve_cluster(BC_CONSTANT const RenderParams* p, RaySet* rs, int first, int last, real A,
+                        real B, int s0, RayResult* res, real* root)
+{
+  int method = BC_METHOD_OF(p);
+  if (method != BC_METHOD_INTERVAL) {
+    int found = 0;
+    if (s0 < 0) {
+      for (int k = first; k < last && k < first + BC_NEWTON_GUESSES && !found; ++k)
+        found = newton_solve(p, rs, clamp(rs->guess[rs->order[k]], A, B), A, B, &res->iterations, root);
+    } else {
+      found = newton_solve(p, rs, A, A, B, &res->iterations, root);
+    }
+    if (method == BC_METHOD_NEWTON) {
+      if (found) res->status = BC_STATUS_NEWTON;
+      return found ? BC_SEARCH_FOUND : BC_SEARCH_NONE;
+    }
+    if (found) {
+      /* Certify: no sign change between the cluster's entry and the root, and one at it. */
+      int budget = p->interval_budget;
+      real tol = p->hit_tolerance;
+      real before = *root - tol, unused;
+      int earlier = before > A ? interval_search(p, rs, A, before, s0, &budget, &unused) : BC_SEARCH_NONE;
+      if (earlier == BC_SEARCH_NONE) {
+        real g, dg;
+        field_at(p, rs, *root + tol, &g, &dg);
+        if (field_sign(g) != s0) {
+          res->status = BC_STATUS_NEWTON;
+          return BC_SEARCH_FOUND;
+        }
+      }
+    }
+    res->flags |= BC_FLAG_FELL_BACK;
+  }
+  int budget = p->interval_budget;
+  int r = interval_search(p, rs, A, B, s0, &budget, root);
+  if (r == BC_SEARCH_FOUND) res->status = BC_STATUS_INTERVAL;
+  if (r == BC_SEARCH_BUDGET) res->status = BC_STATUS_UNRESOLVED;
+  return r;
+}
+
+/* Searches the window [w0, w1] cluster by cluster, front to back; *sign is the sign of g at w0
+ * on entry and at w1 on return. */
+BC_FN int solve_window(BC_CONSTANT const RenderParams* p, RaySet* rs, real w0, real w1, int* sign,
+                       RayResult* res, real* root)
+{
+  if (rs->streaming) {
+    /* Too many nodes to cache, so no spans either: certify the whole window. */
+    if (BC_METHOD_OF(p) != BC_METHOD_INTERVAL) res->flags |= BC_FLAG_FELL_BACK;
+    int budget = p->interval_budget;
+    int r = interval_search(p, rs, w0, w1, *sign, &budget, root);
+    if (r == BC_SEARCH_FOUND) res->status = BC_STATUS_INTERVAL;
+    if (r == BC_SEARCH_BUDGET) res->status = BC_STATUS_UNRESOLVED;
+    return r;
+  }
+  int i = 0;
+  while (i < rs->count && rs->hull_in[rs->order[i]] < w1) {
+    real A = rs->hull_in[rs->order[i]], B = rs->hull_out[rs->order[i]];
+    int j = i + 1;
+    while (j < rs->count && rs->hull_in[rs->order[j]] <= B) {
+      B = fmax(B, rs->hull_out[rs->order[j]]);
+      ++j;
+    }
+    int starts_before = A <= w0;
+    A = fmax(A, w0);
+    B = fmin(B, w1);
+    if (B > A) {
+      /* Outside every hull F < T, so a cluster that starts in the window starts outside. */
+      int s0 = starts_before ? *sign : -1;
+      int r = solve_cluster(p, rs, i, j, A, B, s0, res, root);
+      if (r != BC_SEARCH_NONE) return r;
+      *sign = (B >= w1) ? s0 : -1;
+    }
+    i = j;
+  }
+  return BC_SEARCH_NONE;
+}
+
+/* Outward unit normal at x = t·dir: -grad F / |grad F|, evaluated over the tile list. */
+BC_FN vec3r field_normal(BC_CONSTANT const RenderParams* p, BC_GLOBAL const NodeT* nodes,
+                         BC_GLOBAL const uint* list, uint list_count, vec3r dir, real t)
+{
+  vec3r x = t * dir;
+  vec3r g1 = make_vec3r(0, 0, 0), g2 = make_vec3r(0, 0, 0);
+  real s1 = 0, s2 = 0;
+  for (uint i = 0; i < list_count; ++i) {
+    BC_GLOBAL const NodeT* n = &nodes[list[i]];
+    vec3r d = x - node_centre(n);
+    real q = dot(d, d) * n->strength_hull.w;
+    if (q >= 1) continue;
+    real s = n->strength_hull.x;
+    real k = s * kernel_value(p, q);
+    vec3r gk = (s * kernel_slope(p, q) * 2 * n->strength_hull.w) * d;
+    s1 += k;
+    g1 = g1 + gk;
+    s2 += k * k;
+    g2 = g2 + (2 * k) * gk;
+  }
+  vec3r grad = g1;
+  if (BC_MODE_OF(p) == BC_MODE_RATIO && s1 > 0) grad = (1 / s1) * (g2 - (s2 / s1) * g1);
+  real len = sqrt(dot(grad, grad));
+  if (!(len > 0)) return -dir; /* a critical point: face the camera */
+  return (-1 / len) * grad;
+}
+
+BC_FN vec3r camera_ray(BC_CONSTANT const RenderParams* p, int i, int j)
+{
+  real x = (2 * ((real)i + BC_REAL(0.5)) / (real)p->width - 1) * (real)p->tan_half_fov * (real)p->aspect;
+  real y = (1 - 2 * ((real)j + BC_REAL(0.5)) / (real)p->height) * (real)p->tan_half_fov;
+  vec3r f = make_vec3r(p->forward.x, p->forward.y, p->forward.z);
+  vec3r r = make_vec3r(p->right.x, p->right.y, p->right.z);
+  vec3r u = make_vec3r(p->up.x, p->up.y, p->up.z);
+  vec3r d = f + x * r + y * u;
+  return (1 / sqrt(dot(d, d))) * d;
+}
+
+/* The first sign change of F - T along t·dir, t > 0, over the tile's nodes. */
+BC_FN RayResult trace_ray(BC_CONSTANT const RenderParams* p, BC_GLOBAL const NodeT* nodes,
+                          BC_GLOBAL const uint* list, uint list_count, vec3r dir)
+{
+  RayResult res;
+  res.t = 0;
+  res.normal = make_vec3r(0, 0, 0);
+  res.status = BC_STATUS_MISS;
+  res.iterations = 0;
+  res.evaluations = 0;
+  res.flags = 0;
+  RaySet rs;
+  rs.dir = dir;
+  rs.nodes = nodes;
+  rs.list = list;
+  rs.list_count = list_count;
+  rs.evaluations = 0;
+
+  real begin, end;
+  int n = ray_gather(&rs, 0, BC_REAL_MAX, &begin, &end);
+  if (n == 0 || begin >= end || end <= 0) return res; /* no hull on this ray */
+  int sign = -1;
+  if (begin <= 0) { /* the camera sits in a hull: is it inside the surface? */
+    real g, dg;
+    field_at(p, &rs, 0, &g, &dg);
+    sign = field_sign(g);
+    begin = 0;
+  }
+  real w0 = begin, len = end - begin, root = 0;
+  int whole = n <= BC_RAY_CAPACITY; /* the first gather already covers the whole ray */
+  int r = BC_SEARCH_NONE;
+  while (w0 < end) {
+    real w1 = whole ? end : fmin(w0 + len, end);
+    if (!whole) {
+      real hb, he;
+      n = ray_gather(&rs, w0, w1, &hb, &he);
+      for (int shrink = 0; n > BC_RAY_CAPACITY && shrink < BC_WINDOW_SHRINKS; ++shrink) {
+        len *= BC_REAL(0.5);
+        w1 = fmin(w0 + len, end);
+        n = ray_gather(&rs, w0, w1, &hb, &he);
+      }
+      if (rs.streaming) res.flags |= BC_FLAG_STREAMED;
+    }
+    r = solve_window(p, &rs, w0, w1, &sign, &res, &root);
+    if (r != BC_SEARCH_NONE) break;
+    w0 = w1;
+    if (n <= BC_RAY_CAPACITY / 4) len *= 2;
+  }
+  res.evaluations = rs.evaluations;
+  if (r == BC_SEARCH_FOUND) {
+    res.t = root;
+    res.normal = field_normal(p, nodes, list, list_count, dir, root);
+  }
+  return res;
+}
+
+/* Lambert plus Blinn-Phong under directional lights, two-sided so that a camera inside the
+ * surface sees its exit lit; the background is a vertical gradient. */
+BC_FN real4 shade(BC_CONSTANT const RenderParams* p, RayResult res, vec3r dir)
+{
+  real4 c;
+  vec3r up = make_vec3r(p->up.x, p->up.y, p->up.z);
+  if (res.status != BC_STATUS_NEWTON && res.status != BC_STATUS_INTERVAL) {
+    real v = BC_REAL(0.5) * (dot(dir, up) + 1);
+    c.x = p->background_bottom.x + v * (p->background_top.x - p->background_bottom.x);
+    c.y = p->background_bottom.y + v * (p->background_top.y - p->background_bottom.y);
+    c.z = p->background_bottom.z + v * (p->background_top.z - p->background_bottom.z);
+    c.w = 0;
+    return c;
+  }
+  vec3r n = dot(res.normal, dir) > 0 ? -res.normal : res.normal;
+  vec3r base = make_vec3r(p->base_color.x, p->base_color.y, p->base_color.z);
+  vec3r col = make_vec3r(p->ambient_color.x * base.x, p->ambient_color.y * base.y, p->ambient_color.z * base.z);
+  for (int l = 0; l < p->light_count; ++l) {
+    vec3r L = make_vec3r(p->light_direction[l].x, p->light_direction[l].y, p->light_direction[l].z);
+    vec3r lc = make_vec3r(p->light_color[l].x, p->light_color[l].y, p->light_color[l].z);
+    real ndl = dot(n, L);
+    if (ndl <= 0) continue;
+    vec3r hv = L - dir;
+    hv = (1 / sqrt(dot(hv, hv))) * hv;
+    real spec = (real)p->specular * pow(fmax(dot(n, hv), BC_REAL(0)), (real)p->shininess);
+    col = col + make_vec3r(lc.x * (base.x * ndl + spec), lc.y * (base.y * ndl + spec), lc.z * (base.z * ndl + spec));
+  }
+  c.x = col.x;
+  c.y = col.y;
+  c.z = col.z;
+  c.w = 1;
+  return c;
+}

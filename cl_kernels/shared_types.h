@@ -1,0 +1,94 @@
+/* Structs and enums shared by host and device, declared once.
+ * Only 32-bit scalars and float4: float3 is 16 bytes on the device but 12 on the host.
+ * host/core/shared_types_check.cpp static_asserts every size and offset. */
+#ifndef BC_SHARED_TYPES_H
+#define BC_SHARED_TYPES_H
+
+/* Kernel families: stable numbers, used as build-time defines (BC_KERNEL) and in scene files. */
+#define BC_KERNEL_LIST(X) \
+  X(POLY6, 0, "poly6")    \
+  X(BLOB, 1, "blob")      \
+  X(WYVILL, 2, "wyvill")  \
+  X(CUBIC, 3, "cubic")    \
+  X(BLINN, 4, "blinn")
+
+#define BC_KERNEL_POLY6 0
+#define BC_KERNEL_BLOB 1
+#define BC_KERNEL_WYVILL 2
+#define BC_KERNEL_CUBIC 3
+#define BC_KERNEL_BLINN 4
+
+/* Field modes: F = sum K (poster eq. 1) or F = sum K^2 / sum K (eq. 2). */
+#define BC_MODE_SUM 0
+#define BC_MODE_RATIO 1
+
+/* Root-finding methods. */
+#define BC_METHOD_NEWTON 0
+#define BC_METHOD_NEWTON_INTERVAL 1
+#define BC_METHOD_INTERVAL 2
+
+/* Per-pixel status. */
+#define BC_STATUS_MISS 0
+#define BC_STATUS_NEWTON 1     /* hit found by Newton (certified first when the method is newton+interval) */
+#define BC_STATUS_INTERVAL 2   /* hit isolated by the interval search */
+#define BC_STATUS_UNRESOLVED 3 /* the interval search ran out of budget: counted, never hidden */
+
+/* Pixel flags. */
+#define BC_FLAG_FELL_BACK 1u   /* the ray left Newton for the interval search */
+#define BC_FLAG_STREAMED 2u    /* more nodes on the ray than the ray cache holds: evaluated from the tile list */
+
+#define BC_MAX_LIGHTS 4
+
+typedef struct {
+  float4 centre_radius; /* xyz: centre relative to the camera (the local origin), w: support radius R */
+  float4 strength_hull; /* x: strength s, y: hull radius (the surface lies inside the hulls),
+                           z: solo-surface radius where s*k(q) = T (0: none), w: 1/R^2 */
+} Node;
+
+typedef struct {
+  float4 forward;  /* camera basis, unit vectors (w unused) */
+  float4 right;
+  float4 up;
+  float4 light_direction[BC_MAX_LIGHTS]; /* unit, pointing towards the light */
+  float4 light_color[BC_MAX_LIGHTS];
+  float4 base_color;
+  float4 ambient_color;
+  float4 background_top;
+  float4 background_bottom;
+
+  float tan_half_fov;
+  float aspect;
+  int width;
+  int height;
+
+  int tile_size;
+  int tiles_x;
+  int tiles_y;
+  int light_count;
+
+  float threshold;        /* T */
+  float sharpness;        /* a, for blinn */
+  float newton_tolerance; /* absolute, in scene units: |dt| below it ends Newton */
+  float hit_tolerance;    /* absolute: width of the bracket the interval search refines a root to */
+
+  int kernel_family;      /* BC_KERNEL_* (the device uses the build-time define) */
+  int field_mode;         /* BC_MODE_* */
+  int method;             /* BC_METHOD_* */
+  int max_newton_iterations;
+
+  int interval_budget;    /* bound evaluations a ray may spend in the interval search */
+  float specular;
+  float shininess;
+  float blinn_floor;      /* e^(-a): blinn's value at q = 1, subtracted so k(1) = 0 */
+} RenderParams;
+
+typedef struct {
+  float4 rgba;         /* shaded colour, alpha = 1 on a hit */
+  float4 normal_depth; /* xyz: unit outward world normal, w: distance t along the unit ray */
+  uint status;         /* BC_STATUS_* */
+  uint newton_iterations;
+  uint field_evaluations; /* point evaluations plus interval-bound evaluations */
+  uint flags;          /* BC_FLAG_* */
+} PixelResult;
+
+#endif

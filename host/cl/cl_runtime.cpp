@@ -1,0 +1,336 @@
+#include "cl/cl_runtime.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+namespace bc {
+
+const std::map<std::string, std::string>& embedded_kernel_files();  // generated at build time
+
+const char* cl_error_name(cl_int code)
+{
+  switch (code) {
+#define BC_CL_ERR(name) \
+  case name: return #name;
+    BC_CL_ERR(CL_SUCCESS)
+    BC_CL_ERR(CL_DEVICE_NOT_FOUND)
+    BC_CL_ERR(CL_DEVICE_NOT_AVAILABLE)
+    BC_CL_ERR(CL_COMPILER_NOT_AVAILABLE)
+    BC_CL_ERR(CL_MEM_OBJECT_ALLOCATION_FAILURE)
+    BC_CL_ERR(CL_OUT_OF_RESOURCES)
+    BC_CL_ERR(CL_OUT_OF_HOST_MEMORY)
+    BC_CL_ERR(CL_PROFILING_INFO_NOT_AVAILABLE)
+    BC_CL_ERR(CL_MEM_COPY_OVERLAP)
+    BC_CL_ERR(CL_IMAGE_FORMAT_MISMATCH)
+    BC_CL_ERR(CL_IMAGE_FORMAT_NOT_SUPPORTED)
+    BC_CL_ERR(CL_BUILD_PROGRAM_FAILURE)
+    BC_CL_ERR(CL_MAP_FAILURE)
+    BC_CL_ERR(CL_MISALIGNED_SUB_BUFFER_OFFSET)
+    BC_CL_ERR(CL_EXEC_STATUS_ERROR_FOR_EVENTS_IN_WAIT_LIST)
+    BC_CL_ERR(CL_COMPILE_PROGRAM_FAILURE)
+    BC_CL_ERR(CL_LINKER_NOT_AVAILABLE)
+    BC_CL_ERR(CL_LINK_PROGRAM_FAILURE)
+    BC_CL_ERR(CL_DEVICE_PARTITION_FAILED)
+    BC_CL_ERR(CL_KERNEL_ARG_INFO_NOT_AVAILABLE)
+    BC_CL_ERR(CL_INVALID_VALUE)
+    BC_CL_ERR(CL_INVALID_DEVICE_TYPE)
+    BC_CL_ERR(CL_INVALID_PLATFORM)
+    BC_CL_ERR(CL_INVALID_DEVICE)
+    BC_CL_ERR(CL_INVALID_CONTEXT)
+    BC_CL_ERR(CL_INVALID_QUEUE_PROPERTIES)
+    BC_CL_ERR(CL_INVALID_COMMAND_QUEUE)
+    BC_CL_ERR(CL_INVALID_HOST_PTR)
+    BC_CL_ERR(CL_INVALID_MEM_OBJECT)
+    BC_CL_ERR(CL_INVALID_IMAGE_FORMAT_DESCRIPTOR)
+    BC_CL_ERR(CL_INVALID_IMAGE_SIZE)
+    BC_CL_ERR(CL_INVALID_SAMPLER)
+    BC_CL_ERR(CL_INVALID_BINARY)
+    BC_CL_ERR(CL_INVALID_BUILD_OPTIONS)
+    BC_CL_ERR(CL_INVALID_PROGRAM)
+    BC_CL_ERR(CL_INVALID_PROGRAM_EXECUTABLE)
+    BC_CL_ERR(CL_INVALID_KERNEL_NAME)
+    BC_CL_ERR(CL_INVALID_KERNEL_DEFINITION)
+    BC_CL_ERR(CL_INVALID_KERNEL)
+    BC_CL_ERR(CL_INVALID_ARG_INDEX)
+    BC_CL_ERR(CL_INVALID_ARG_VALUE)
+    BC_CL_ERR(CL_INVALID_ARG_SIZE)
+    BC_CL_ERR(CL_INVALID_KERNEL_ARGS)
+    BC_CL_ERR(CL_INVALID_WORK_DIMENSION)
+    BC_CL_ERR(CL_INVALID_WORK_GROUP_SIZE)
+    BC_CL_ERR(CL_INVALID_WORK_ITEM_SIZE)
+    BC_CL_ERR(CL_INVALID_GLOBAL_OFFSET)
+    BC_CL_ERR(CL_INVALID_EVENT_WAIT_LIST)
+    BC_CL_ERR(CL_INVALID_EVENT)
+    BC_CL_ERR(CL_INVALID_OPERATION)
+    BC_CL_ERR(CL_INVALID_GL_OBJECT)
+    BC_CL_ERR(CL_INVALID_BUFFER_SIZE)
+    BC_CL_ERR(CL_INVALID_MIP_LEVEL)
+    BC_CL_ERR(CL_INVALID_GLOBAL_WORK_SIZE)
+    BC_CL_ERR(CL_INVALID_PROPERTY)
+#undef BC_CL_ERR
+    case -1001: return "CL_PLATFORM_NOT_FOUND_KHR";
+  }
+  return "unknown OpenCL error";
+}
+
+void cl_check(cl_int code, const char* call)
+{
+  if (code != CL_SUCCESS) fail("OpenCL: ", call, " failed with ", cl_error_name(code), " (", code, ")");
+}
+
+namespace {
+
+std::string platform_string(cl_platform_id p, cl_platform_info what)
+{
+  size_t n = 0;
+  clGetPlatformInfo(p, what, 0, nullptr, &n);
+  std::string s(n, '\0');
+  clGetPlatformInfo(p, what, n, s.data(), nullptr);
+  while (!s.empty() && s.back() == '\0') s.pop_back();
+  return s;
+}
+
+std::string device_string(cl_device_id d, cl_device_info what)
+{
+  size_t n = 0;
+  clGetDeviceInfo(d, what, 0, nullptr, &n);
+  std::string s(n, '\0');
+  clGetDeviceInfo(d, what, n, s.data(), nullptr);
+  while (!s.empty() && s.back() == '\0') s.pop_back();
+  return s;
+}
+
+const char* kNoPlatformHelp =
+    "no OpenCL platform found. Install one, e.g. PoCL for the CPU: "
+    "sudo apt-get install pocl-opencl-icd ocl-icd-opencl-dev (or run `make deps`)";
+
+uint64_t fnv1a(const std::string& s, uint64_t h = 1469598103934665603ull)
+{
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+std::filesystem::path cache_dir()
+{
+  if (const char* d = std::getenv("BLOBCAST_CACHE_DIR")) return d;
+  if (const char* d = std::getenv("XDG_CACHE_HOME")) return std::filesystem::path(d) / "blobcast";
+  if (const char* d = std::getenv("HOME")) return std::filesystem::path(d) / ".cache" / "blobcast";
+  return {};
+}
+
+std::string read_file(const std::filesystem::path& p)
+{
+  std::ifstream in(p, std::ios::binary);
+  if (!in) return {};
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Resolves #include "name" against the kernel files, each file once (headers are guarded
+// or meant to be included once), with #line marks so build logs point at the right line.
+void expand_includes(const std::string& name, const std::map<std::string, std::string>& files,
+                     std::vector<std::string>& included, std::ostringstream& out)
+{
+  auto it = files.find(name);
+  if (it == files.end()) fail("kernel source '", name, "' not found");
+  included.push_back(name);
+  std::istringstream in(it->second);
+  std::string line;
+  int number = 0;
+  out << "#line 1 \"" << name << "\"\n";
+  while (std::getline(in, line)) {
+    ++number;
+    auto pos = line.find("#include \"");
+    if (pos != std::string::npos && line.find_first_not_of(" \t") == pos) {
+      std::string inc = line.substr(pos + 10, line.find('"', pos + 10) - pos - 10);
+      bool seen = false;
+      for (const auto& n : included) seen |= n == inc;
+      if (!seen) expand_includes(inc, files, included, out);
+      out << "#line " << number + 1 << " \"" << name << "\"\n";
+      continue;
+    }
+    out << line << "\n";
+  }
+}
+
+}  // namespace
+
+std::string kernel_source(const std::string& main_file)
+{
+  std::map<std::string, std::string> files = embedded_kernel_files();
+  if (const char* dir = std::getenv("BLOBCAST_KERNEL_DIR")) {
+    for (auto& [name, text] : files) {
+      std::filesystem::path p = std::filesystem::path(dir) / name;
+      if (std::filesystem::exists(p)) text = read_file(p);
+    }
+  }
+  std::vector<std::string> included;
+  std::ostringstream out;
+  expand_includes(main_file, files, included, out);
+  return out.str();
+}
+
+std::vector<DeviceInfo> list_devices()
+{
+  cl_uint np = 0;
+  cl_int err = clGetPlatformIDs(0, nullptr, &np);
+  if (err == -1001 || np == 0) fail("OpenCL: ", kNoPlatformHelp);
+  cl_check(err, "clGetPlatformIDs");
+  std::vector<cl_platform_id> platforms(np);
+  cl_check(clGetPlatformIDs(np, platforms.data(), nullptr), "clGetPlatformIDs");
+  std::vector<DeviceInfo> out;
+  for (cl_platform_id p : platforms) {
+    cl_uint nd = 0;
+    if (clGetDeviceIDs(p, CL_DEVICE_TYPE_ALL, 0, nullptr, &nd) != CL_SUCCESS || nd == 0) continue;
+    std::vector<cl_device_id> devices(nd);
+    cl_check(clGetDeviceIDs(p, CL_DEVICE_TYPE_ALL, nd, devices.data(), nullptr), "clGetDeviceIDs");
+    for (cl_device_id d : devices) {
+      cl_device_type type = 0;
+      clGetDeviceInfo(d, CL_DEVICE_TYPE, sizeof(type), &type, nullptr);
+      DeviceInfo info;
+      info.index = static_cast<int>(out.size());
+      info.platform = platform_string(p, CL_PLATFORM_NAME);
+      info.name = device_string(d, CL_DEVICE_NAME);
+      info.type = (type & CL_DEVICE_TYPE_GPU) ? "GPU" : (type & CL_DEVICE_TYPE_CPU) ? "CPU" : "other";
+      info.version = device_string(d, CL_DEVICE_VERSION);
+      info.platform_id = p;
+      info.device_id = d;
+      out.push_back(info);
+    }
+  }
+  if (out.empty()) fail("OpenCL: platforms exist but offer no device; ", kNoPlatformHelp);
+  return out;
+}
+
+ClRuntime::ClRuntime(const std::string& selector_in)
+{
+  std::string selector = selector_in;
+  if (selector.empty())
+    if (const char* env = std::getenv("BLOBCAST_DEVICE")) selector = env;
+  std::vector<DeviceInfo> devices = list_devices();
+  const DeviceInfo* pick = nullptr;
+  if (selector.empty()) {
+    for (const auto& d : devices)
+      if (!pick && d.type == "GPU") pick = &d;
+    if (!pick) pick = &devices.front();
+  } else if (selector.find_first_not_of("0123456789") == std::string::npos) {
+    size_t i = std::stoul(selector);
+    if (i >= devices.size()) fail("--device ", selector, ": no such device index (", devices.size(), " devices; see `blobcast devices`)");
+    pick = &devices[i];
+  } else {
+    for (const auto& d : devices)
+      if (!pick && (d.name.find(selector) != std::string::npos || d.platform.find(selector) != std::string::npos))
+        pick = &d;
+    if (!pick) fail("--device ", selector, ": no device or platform name contains it (see `blobcast devices`)");
+  }
+  device_ = *pick;
+  cl_int err = CL_SUCCESS;
+  cl_context_properties props[] = {CL_CONTEXT_PLATFORM, reinterpret_cast<cl_context_properties>(device_.platform_id), 0};
+  context_ = clCreateContext(props, 1, &device_.device_id, nullptr, nullptr, &err);
+  cl_check(err, "clCreateContext");
+  queue_ = clCreateCommandQueue(context_, device_.device_id, 0, &err);
+  if (err != CL_SUCCESS) {
+    clReleaseContext(context_);
+    cl_check(err, "clCreateCommandQueue");
+  }
+}
+
+ClRuntime::~ClRuntime()
+{
+  for (auto& [key, prog] : programs_) clReleaseProgram(prog);
+  if (queue_) clReleaseCommandQueue(queue_);
+  if (context_) clReleaseContext(context_);
+}
+
+std::string ClRuntime::description() const
+{
+  return device_.name + " (" + device_.type + ", " + device_.platform + ", " + device_.version + ")";
+}
+
+size_t ClRuntime::max_work_group_size() const
+{
+  size_t n = 1;
+  clGetDeviceInfo(device_.device_id, CL_DEVICE_MAX_WORK_GROUP_SIZE, sizeof(n), &n, nullptr);
+  return n;
+}
+
+cl_program ClRuntime::program(const std::string& main_file, const std::map<std::string, std::string>& defines)
+{
+  std::string options = "-cl-std=CL1.2 -cl-single-precision-constant";
+  for (const auto& [k, v] : defines) options += " -D" + k + "=" + v;
+  last_options_ = options;
+  std::string key = main_file + "|" + options;
+  if (auto it = programs_.find(key); it != programs_.end()) {
+    last_cached_ = true;
+    return it->second;
+  }
+  std::string source = "// build options: " + options + "\n" + kernel_source(main_file);
+
+  // On-disk cache of device binaries, keyed by source, options and driver.
+  std::filesystem::path dir = cache_dir();
+  std::string driver = device_string(device_.device_id, CL_DRIVER_VERSION);
+  uint64_t h = fnv1a(source + "|" + device_.platform + "|" + device_.name + "|" + driver + "|" + device_.version);
+  char hex[17];
+  snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  std::filesystem::path cached = dir.empty() ? std::filesystem::path() : dir / (std::string(hex) + ".bin");
+  cl_int err = CL_SUCCESS;
+  cl_program prog = nullptr;
+  last_cached_ = false;
+  if (!cached.empty()) {
+    std::string bin = read_file(cached);
+    if (!bin.empty()) {
+      const unsigned char* ptr = reinterpret_cast<const unsigned char*>(bin.data());
+      size_t len = bin.size();
+      cl_int status = CL_SUCCESS;
+      prog = clCreateProgramWithBinary(context_, 1, &device_.device_id, &len, &ptr, &status, &err);
+      if (err == CL_SUCCESS && status == CL_SUCCESS &&
+          clBuildProgram(prog, 1, &device_.device_id, options.c_str(), nullptr, nullptr) == CL_SUCCESS) {
+        last_cached_ = true;
+      } else if (prog) {
+        clReleaseProgram(prog);
+        prog = nullptr;
+      }
+    }
+  }
+  if (!prog) {
+    const char* src = source.c_str();
+    size_t len = source.size();
+    prog = clCreateProgramWithSource(context_, 1, &src, &len, &err);
+    cl_check(err, "clCreateProgramWithSource");
+    err = clBuildProgram(prog, 1, &device_.device_id, options.c_str(), nullptr, nullptr);
+    if (err != CL_SUCCESS) {
+      size_t n = 0;
+      clGetProgramBuildInfo(prog, device_.device_id, CL_PROGRAM_BUILD_LOG, 0, nullptr, &n);
+      std::string log(n, '\0');
+      clGetProgramBuildInfo(prog, device_.device_id, CL_PROGRAM_BUILD_LOG, n, log.data(), nullptr);
+      clReleaseProgram(prog);
+      fail("OpenCL: clBuildProgram failed with ", cl_error_name(err), " (", err, ") for ", main_file,
+           " with options '", options, "' on ", device_.name, "; build log:\n", log);
+    }
+    if (!cached.empty()) {  // best effort: a cache that cannot be written only costs time
+      size_t bin_size = 0;
+      if (clGetProgramInfo(prog, CL_PROGRAM_BINARY_SIZES, sizeof(bin_size), &bin_size, nullptr) == CL_SUCCESS &&
+          bin_size > 0) {
+        std::string bin(bin_size, '\0');
+        unsigned char* ptr = reinterpret_cast<unsigned char*>(bin.data());
+        if (clGetProgramInfo(prog, CL_PROGRAM_BINARIES, sizeof(ptr), &ptr, nullptr) == CL_SUCCESS) {
+          std::error_code ec;
+          std::filesystem::create_directories(dir, ec);
+          std::filesystem::path tmp = cached;
+          tmp += ".tmp" + std::to_string(getpid());
+          std::ofstream(tmp, std::ios::binary).write(bin.data(), static_cast<std::streamsize>(bin.size()));
+          std::filesystem::rename(tmp, cached, ec);
+          if (ec) std::filesystem::remove(tmp, ec);
+        }
+      }
+    }
+  }
+  programs_[key] = prog;
+  return prog;
+}
+
+}  // namespace bc

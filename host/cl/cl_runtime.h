@@ -1,0 +1,70 @@
+#pragma once
+// OpenCL platform and device selection, and the one program builder: a defines map in,
+// a cached program out; build failures throw with the full log (after OpenMM's OpenCLContext).
+#define CL_TARGET_OPENCL_VERSION 120
+#include <CL/cl.h>
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+
+namespace bc {
+
+const char* cl_error_name(cl_int code);
+
+// Throws bc::Error naming the OpenCL call and the error code by name.
+void cl_check(cl_int code, const char* call);
+
+struct DeviceInfo {
+  int index;  // over all platforms, in enumeration order
+  std::string platform;
+  std::string name;
+  std::string type;  // GPU, CPU, ...
+  std::string version;
+  cl_platform_id platform_id;
+  cl_device_id device_id;
+};
+
+std::vector<DeviceInfo> list_devices();
+
+// Holds one context and in-order queue on the chosen device.
+class ClRuntime {
+ public:
+  // selector: "" (then $BLOBCAST_DEVICE, then the first GPU, else the first device),
+  // a device index, or a substring of the platform or device name.
+  explicit ClRuntime(const std::string& selector = "");
+  ~ClRuntime();
+  ClRuntime(const ClRuntime&) = delete;
+  ClRuntime& operator=(const ClRuntime&) = delete;
+
+  cl_context context() const { return context_; }
+  cl_command_queue queue() const { return queue_; }
+  cl_device_id device() const { return device_.device_id; }
+  const DeviceInfo& device_info() const { return device_; }
+  std::string description() const;
+  size_t max_work_group_size() const;
+
+  // Builds (or returns from the in-process or on-disk cache) the program whose main file is
+  // `main_file` (one of the embedded kernel sources) with -D for each define.
+  cl_program program(const std::string& main_file, const std::map<std::string, std::string>& defines);
+  // The options string of the last program() call, for the log.
+  const std::string& last_build_options() const { return last_options_; }
+  bool last_build_was_cached() const { return last_cached_; }
+
+ private:
+  DeviceInfo device_;
+  cl_context context_ = nullptr;
+  cl_command_queue queue_ = nullptr;
+  std::map<std::string, cl_program> programs_;
+  std::string last_options_;
+  bool last_cached_ = false;
+};
+
+// The kernel sources embedded at build time, with #include "x" resolved and #line marks,
+// or read from $BLOBCAST_KERNEL_DIR when it is set (for kernel development).
+std::string kernel_source(const std::string& main_file);
+
+}  // namespace bc

@@ -1,0 +1,330 @@
+#include "scene/scene.h"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/shared_types_host.h"
+
+namespace bc {
+namespace {
+
+using nlohmann::json;
+
+constexpr int kMaxJsonDepth = 64;
+
+// A key path for messages, e.g. "camera.position" or "nodes[3]".
+struct Where {
+  const std::string& file;
+  std::string path;
+  Where at(const std::string& key) const { return {file, path.empty() ? key : path + "." + key}; }
+  Where index(size_t i) const { return {file, path + "[" + std::to_string(i) + "]"}; }
+};
+
+template <typename... Parts>
+[[noreturn]] void bad(const Where& w, const Parts&... parts)
+{
+  fail(w.file, ": ", w.path.empty() ? std::string("(top level)") : w.path, ": ", parts...);
+}
+
+// nlohmann's parser recurses; refuse deep nesting before it can exhaust the stack.
+void check_depth(const std::string& text, const std::string& file)
+{
+  int depth = 0, line = 1;
+  bool in_string = false, escaped = false;
+  for (char c : text) {
+    if (c == '\n') ++line;
+    if (in_string) {
+      if (escaped) escaped = false;
+      else if (c == '\\') escaped = true;
+      else if (c == '"') in_string = false;
+      continue;
+    }
+    if (c == '"') in_string = true;
+    else if (c == '[' || c == '{') {
+      if (++depth > kMaxJsonDepth)
+        fail(file, ":", line, ": JSON nested deeper than ", kMaxJsonDepth, " levels");
+    } else if (c == ']' || c == '}') --depth;
+  }
+}
+
+void check_keys(const json& obj, const Where& w, std::initializer_list<const char*> allowed)
+{
+  if (!obj.is_object()) bad(w, "expected an object, got ", obj.type_name());
+  std::set<std::string> names(allowed.begin(), allowed.end());
+  for (auto it = obj.begin(); it != obj.end(); ++it)
+    if (!names.count(it.key())) {
+      std::string list;
+      for (const char* n : allowed) list += std::string(list.empty() ? "" : ", ") + n;
+      bad(w.at(it.key()), "unknown key (expected one of: ", list, ")");
+    }
+}
+
+double number(const json& v, const Where& w)
+{
+  if (!v.is_number()) bad(w, "expected a number, got ", v.type_name());
+  double x = v.get<double>();
+  if (!std::isfinite(x)) bad(w, "number is not finite (NaN or inf)");
+  return x;
+}
+
+int integer(const json& v, const Where& w)
+{
+  double x = number(v, w);
+  if (x != std::floor(x) || std::fabs(x) > 2e9) bad(w, "expected an integer, got ", x);
+  return static_cast<int>(x);
+}
+
+glm::dvec3 vec3(const json& v, const Where& w)
+{
+  if (!v.is_array() || v.size() != 3) bad(w, "expected an array of 3 numbers");
+  return {number(v[0], w.index(0)), number(v[1], w.index(1)), number(v[2], w.index(2))};
+}
+
+glm::dvec3 color(const json& v, const Where& w)
+{
+  glm::dvec3 c = vec3(v, w);
+  if (c.x < 0 || c.y < 0 || c.z < 0) bad(w, "colour components must be >= 0");
+  return c;
+}
+
+std::string text_value(const json& v, const Where& w)
+{
+  if (!v.is_string()) bad(w, "expected a string, got ", v.type_name());
+  return v.get<std::string>();
+}
+
+void parse_camera(const json& j, const Where& w, Camera& cam)
+{
+  check_keys(j, w, {"position", "look_at", "up", "fov_y", "width", "height"});
+  if (!j.contains("position")) bad(w.at("position"), "missing");
+  if (!j.contains("look_at")) bad(w.at("look_at"), "missing");
+  cam.position = vec3(j["position"], w.at("position"));
+  cam.look_at = vec3(j["look_at"], w.at("look_at"));
+  if (j.contains("up")) cam.up = vec3(j["up"], w.at("up"));
+  if (j.contains("fov_y")) cam.fov_y = number(j["fov_y"], w.at("fov_y"));
+  if (j.contains("width")) cam.width = integer(j["width"], w.at("width"));
+  if (j.contains("height")) cam.height = integer(j["height"], w.at("height"));
+}
+
+void parse_field(const json& j, const Where& w, FieldSettings& f)
+{
+  check_keys(j, w, {"kernel", "mode", "threshold", "sharpness"});
+  if (j.contains("kernel")) f.kernel = parse_kernel_name(text_value(j["kernel"], w.at("kernel")), w.file + ": field.kernel");
+  if (j.contains("mode")) f.mode = parse_mode_name(text_value(j["mode"], w.at("mode")), w.file + ": field.mode");
+  if (j.contains("threshold")) f.threshold = number(j["threshold"], w.at("threshold"));
+  if (j.contains("sharpness")) f.sharpness = number(j["sharpness"], w.at("sharpness"));
+}
+
+void parse_nodes(const json& j, const Where& w, std::vector<SceneNode>& nodes)
+{
+  if (!j.is_array()) bad(w, "expected an array of [x, y, z, R] or [x, y, z, R, s]");
+  if (j.size() > kMaxNodes) bad(w, j.size(), " nodes exceed the limit of ", kMaxNodes);
+  nodes.reserve(j.size());
+  for (size_t i = 0; i < j.size(); ++i) {
+    Where wi = w.index(i);
+    const json& n = j[i];
+    if (!n.is_array() || (n.size() != 4 && n.size() != 5)) bad(wi, "expected [x, y, z, R] or [x, y, z, R, s]");
+    SceneNode node;
+    node.centre = {number(n[0], wi.index(0)), number(n[1], wi.index(1)), number(n[2], wi.index(2))};
+    node.radius = number(n[3], wi.index(3));
+    node.strength = n.size() == 5 ? number(n[4], wi.index(4)) : 1.0;
+    nodes.push_back(node);
+  }
+}
+
+void parse_lights(const json& j, const Where& w, std::vector<Light>& lights)
+{
+  if (!j.is_array()) bad(w, "expected an array of lights");
+  if (j.size() > BC_MAX_LIGHTS) bad(w, "at most ", BC_MAX_LIGHTS, " lights, got ", j.size());
+  lights.clear();
+  for (size_t i = 0; i < j.size(); ++i) {
+    Where wi = w.index(i);
+    check_keys(j[i], wi, {"direction", "color"});
+    if (!j[i].contains("direction")) bad(wi.at("direction"), "missing");
+    Light l;
+    l.direction = vec3(j[i]["direction"], wi.at("direction"));
+    if (glm::length(l.direction) == 0) bad(wi.at("direction"), "must not be zero");
+    l.direction = glm::normalize(l.direction);
+    l.color = j[i].contains("color") ? color(j[i]["color"], wi.at("color")) : glm::dvec3(1.0);
+    lights.push_back(l);
+  }
+}
+
+void parse_material(const json& j, const Where& w, Material& m)
+{
+  check_keys(j, w, {"color", "ambient", "specular", "shininess"});
+  if (j.contains("color")) m.color = color(j["color"], w.at("color"));
+  if (j.contains("ambient")) m.ambient = color(j["ambient"], w.at("ambient"));
+  if (j.contains("specular")) m.specular = number(j["specular"], w.at("specular"));
+  if (j.contains("shininess")) m.shininess = number(j["shininess"], w.at("shininess"));
+  if (m.specular < 0) bad(w.at("specular"), "must be >= 0");
+  if (m.shininess < 1) bad(w.at("shininess"), "must be >= 1");
+}
+
+void parse_background(const json& j, const Where& w, Background& b)
+{
+  check_keys(j, w, {"top", "bottom"});
+  if (j.contains("top")) b.top = color(j["top"], w.at("top"));
+  if (j.contains("bottom")) b.bottom = color(j["bottom"], w.at("bottom"));
+}
+
+void parse_render(const json& j, const Where& w, RenderSettings& r)
+{
+  check_keys(j, w, {"tile", "method", "newton_tolerance", "hit_tolerance", "max_iterations", "interval_budget"});
+  if (j.contains("tile")) r.tile_size = integer(j["tile"], w.at("tile"));
+  if (j.contains("method")) r.method = parse_method_name(text_value(j["method"], w.at("method")), w.file + ": render.method");
+  if (j.contains("newton_tolerance")) r.newton_tolerance = number(j["newton_tolerance"], w.at("newton_tolerance"));
+  if (j.contains("hit_tolerance")) r.hit_tolerance = number(j["hit_tolerance"], w.at("hit_tolerance"));
+  if (j.contains("max_iterations")) r.max_newton_iterations = integer(j["max_iterations"], w.at("max_iterations"));
+  if (j.contains("interval_budget")) r.interval_budget = integer(j["interval_budget"], w.at("interval_budget"));
+}
+
+std::vector<Light> default_lights()
+{
+  return {{glm::normalize(glm::dvec3(-0.4, 0.7, 0.6)), {0.85, 0.82, 0.78}},
+          {glm::normalize(glm::dvec3(0.6, -0.2, 0.5)), {0.25, 0.28, 0.35}}};
+}
+
+}  // namespace
+
+const char* kernel_name(int kernel)
+{
+  switch (kernel) {
+#define BC_KERNEL_NAME_CASE(id, number, name) \
+  case number: return name;
+    BC_KERNEL_LIST(BC_KERNEL_NAME_CASE)
+#undef BC_KERNEL_NAME_CASE
+  }
+  return "?";
+}
+
+const char* mode_name(int mode) { return mode == BC_MODE_RATIO ? "ratio" : "sum"; }
+
+const char* method_name(int method)
+{
+  switch (method) {
+    case BC_METHOD_NEWTON: return "newton";
+    case BC_METHOD_INTERVAL: return "interval";
+    default: return "newton+interval";
+  }
+}
+
+int parse_kernel_name(const std::string& name, const std::string& where)
+{
+#define BC_KERNEL_NAME_MATCH(id, number, text) \
+  if (name == text) return number;
+  BC_KERNEL_LIST(BC_KERNEL_NAME_MATCH)
+#undef BC_KERNEL_NAME_MATCH
+  fail(where, ": unknown kernel '", name, "' (expected poly6, blob, wyvill, cubic or blinn)");
+}
+
+int parse_mode_name(const std::string& name, const std::string& where)
+{
+  if (name == "sum") return BC_MODE_SUM;
+  if (name == "ratio") return BC_MODE_RATIO;
+  fail(where, ": unknown mode '", name, "' (expected sum or ratio)");
+}
+
+int parse_method_name(const std::string& name, const std::string& where)
+{
+  if (name == "newton") return BC_METHOD_NEWTON;
+  if (name == "newton+interval") return BC_METHOD_NEWTON_INTERVAL;
+  if (name == "interval") return BC_METHOD_INTERVAL;
+  fail(where, ": unknown method '", name, "' (expected newton, newton+interval or interval)");
+}
+
+Scene parse_scene(const std::string& text, const std::string& source)
+{
+  check_depth(text, source);
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::parse_error& e) {
+    // Turn the byte offset into line:column.
+    size_t byte = std::min<size_t>(e.byte, text.size());
+    int line = 1, column = 1;
+    for (size_t i = 0; i + 1 < byte; ++i) {
+      if (text[i] == '\n') {
+        ++line;
+        column = 1;
+      } else {
+        ++column;
+      }
+    }
+    std::string what = e.what();
+    auto pos = what.find("parse error");
+    fail(source, ":", line, ":", column, ": malformed JSON: ", pos == std::string::npos ? what : what.substr(pos));
+  } catch (const json::exception& e) {  // e.g. a number that overflows a double
+    fail(source, ": malformed JSON: ", e.what());
+  }
+  Where top{source, ""};
+  check_keys(doc, top, {"camera", "field", "nodes", "lights", "material", "background", "render"});
+  Scene scene;
+  scene.source = source;
+  if (!doc.contains("camera")) bad(top.at("camera"), "missing (a scene needs a camera)");
+  parse_camera(doc["camera"], top.at("camera"), scene.camera);
+  if (doc.contains("field")) parse_field(doc["field"], top.at("field"), scene.field);
+  if (!doc.contains("nodes")) bad(top.at("nodes"), "missing (an empty list [] renders the background)");
+  parse_nodes(doc["nodes"], top.at("nodes"), scene.nodes);
+  scene.lights = default_lights();
+  if (doc.contains("lights")) parse_lights(doc["lights"], top.at("lights"), scene.lights);
+  if (doc.contains("material")) parse_material(doc["material"], top.at("material"), scene.material);
+  if (doc.contains("background")) parse_background(doc["background"], top.at("background"), scene.background);
+  if (doc.contains("render")) parse_render(doc["render"], top.at("render"), scene.render);
+  validate_scene(scene);
+  return scene;
+}
+
+void validate_scene(const Scene& s)
+{
+  const std::string& f = s.source;
+  const Camera& c = s.camera;
+  auto side = [&](int v, const char* key) {
+    if (v <= 0 || v > kMaxImageSide) fail(f, ": camera.", key, ": ", v, " is outside 1..", kMaxImageSide);
+  };
+  side(c.width, "width");
+  side(c.height, "height");
+  if (static_cast<long long>(c.width) * c.height > kMaxImagePixels)
+    fail(f, ": camera: ", c.width, "x", c.height, " exceeds the limit of ", kMaxImagePixels, " pixels");
+  if (!(c.fov_y > 0 && c.fov_y < 179)) fail(f, ": camera.fov_y: ", c.fov_y, " is outside (0, 179) degrees");
+  glm::dvec3 forward = c.look_at - c.position;
+  if (glm::length(forward) == 0) fail(f, ": camera.look_at: equals camera.position");
+  if (glm::length(glm::cross(glm::normalize(forward), c.up)) < 1e-9)
+    fail(f, ": camera.up: zero or parallel to the view direction");
+  if (!(s.field.threshold > 0)) fail(f, ": field.threshold: ", s.field.threshold, " must be > 0");
+  if (!(s.field.sharpness > 0)) fail(f, ": field.sharpness: ", s.field.sharpness, " must be > 0");
+  const RenderSettings& r = s.render;
+  if (r.tile_size < 1 || r.tile_size > 256) fail(f, ": render.tile: ", r.tile_size, " is outside 1..256");
+  if (!(r.newton_tolerance > 0 && r.newton_tolerance < 1)) fail(f, ": render.newton_tolerance: must be in (0, 1)");
+  if (!(r.hit_tolerance > 0 && r.hit_tolerance < 1)) fail(f, ": render.hit_tolerance: must be in (0, 1)");
+  if (r.max_newton_iterations < 1 || r.max_newton_iterations > 1000)
+    fail(f, ": render.max_iterations: ", r.max_newton_iterations, " is outside 1..1000");
+  if (r.interval_budget < 1 || r.interval_budget > 1000000)
+    fail(f, ": render.interval_budget: ", r.interval_budget, " is outside 1..1000000");
+  for (size_t i = 0; i < s.nodes.size(); ++i) {
+    const SceneNode& n = s.nodes[i];
+    if (!(std::isfinite(n.centre.x) && std::isfinite(n.centre.y) && std::isfinite(n.centre.z)))
+      fail(f, ": nodes[", i, "]: centre is not finite");
+    if (!(n.radius > 0) || !std::isfinite(n.radius)) fail(f, ": nodes[", i, "][3]: radius R = ", n.radius, " must be > 0");
+    if (!std::isfinite(n.strength)) fail(f, ": nodes[", i, "][4]: strength is not finite");
+    if (s.field.mode == BC_MODE_RATIO && !(n.strength > 0))
+      fail(f, ": nodes[", i, "][4]: strength ", n.strength, " must be > 0 in ratio mode");
+  }
+}
+
+Scene load_scene(const std::string& path)
+{
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, ": cannot open the scene file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) fail(path, ": read error");
+  return parse_scene(text.str(), path);
+}
+
+}  // namespace bc

@@ -1,0 +1,88 @@
+#pragma once
+// The scene as the user wrote it, in double precision and world coordinates.
+// Format: docs/scene-format.md.
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace bc {
+
+struct Camera {
+  glm::dvec3 position{0, 0, 5};
+  glm::dvec3 look_at{0, 0, 0};
+  glm::dvec3 up{0, 1, 0};
+  double fov_y = 40;  // vertical, degrees
+  int width = 512;
+  int height = 512;
+};
+
+struct FieldSettings {
+  int kernel = 0;  // BC_KERNEL_*
+  int mode = 0;    // BC_MODE_*
+  double threshold = 0.5;
+  double sharpness = 4;  // blinn's a
+};
+
+struct SceneNode {
+  glm::dvec3 centre;
+  double radius;
+  double strength;
+};
+
+struct Light {
+  glm::dvec3 direction;  // towards the light, unit
+  glm::dvec3 color;
+};
+
+struct Material {
+  glm::dvec3 color{0.80, 0.45, 0.30};
+  glm::dvec3 ambient{0.12, 0.13, 0.16};
+  double specular = 0.35;
+  double shininess = 48;
+};
+
+struct Background {
+  glm::dvec3 top{0.32, 0.40, 0.52};
+  glm::dvec3 bottom{0.06, 0.07, 0.09};
+};
+
+struct RenderSettings {
+  int tile_size = 16;
+  int method = 1;                   // BC_METHOD_*, default newton+interval
+  double newton_tolerance = 1e-4;   // relative to the median node radius
+  double hit_tolerance = 1e-5;      // relative to the median node radius
+  int max_newton_iterations = 16;
+  int interval_budget = 2048;       // bound evaluations per ray
+};
+
+struct Scene {
+  std::string source;  // file name, for messages
+  Camera camera;
+  FieldSettings field;
+  std::vector<SceneNode> nodes;
+  std::vector<Light> lights;
+  Material material;
+  Background background;
+  RenderSettings render;
+};
+
+// Limits that refuse absurd inputs before anything is allocated.
+inline constexpr int kMaxImageSide = 16384;
+inline constexpr long long kMaxImagePixels = 1LL << 26;
+inline constexpr size_t kMaxNodes = 50'000'000;
+
+Scene load_scene(const std::string& path);
+Scene parse_scene(const std::string& text, const std::string& source);
+
+// Checks what the parser cannot see alone (also after command-line overrides).
+void validate_scene(const Scene& scene);
+
+const char* kernel_name(int kernel);
+const char* mode_name(int mode);
+const char* method_name(int method);
+int parse_kernel_name(const std::string& name, const std::string& where);
+int parse_mode_name(const std::string& name, const std::string& where);
+int parse_method_name(const std::string& name, const std::string& where);
+
+}  // namespace bc

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Installs the Debian packages blobcast needs, only those that are missing.
+# Called by `make render` / `make test`; safe to run again.
+set -euo pipefail
+packages=(
+  build-essential cmake pkg-config
+  pocl-opencl-icd ocl-icd-opencl-dev opencl-headers clinfo
+  libopenimageio-dev openimageio-tools
+  libglfw3-dev libglm-dev libgl-dev xvfb xauth
+  libceres-dev nlohmann-json3-dev libgtest-dev
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+echo "install-deps: installing ${missing[*]}"
+sudo_cmd=()
+[ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -q
+"${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"

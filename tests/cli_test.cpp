@@ -1,0 +1,140 @@
+// The blobcast binary as a user runs it: exit codes, messages, and outputs left behind.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "io/image_output.h"
+#include "test_support.h"
+
+namespace bc::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliRun {
+  int exit_code;
+  std::string output;  // stdout and stderr together
+};
+
+CliRun run_cli(const std::string& args, const std::string& env = "")
+{
+  std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  for (char& c : name)
+    if (c == '/') c = '_';
+  fs::path log = fs::path(BLOBCAST_TEST_OUTPUT_DIR) / ("cli_" + name + ".log");
+  std::string cmd = env + " " + BLOBCAST_BINARY + " " + args + " > " + log.string() + " 2>&1";
+  int status = std::system(cmd.c_str());
+  std::ifstream in(log);
+  std::stringstream s;
+  s << in.rdbuf();
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
+}
+
+fs::path temp_dir(const std::string& name)
+{
+  fs::path d = fs::path(BLOBCAST_TEST_OUTPUT_DIR) / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+void write_file(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+const std::string kScene = std::string(BLOBCAST_SOURCE_DIR) + "/data/default.json";
+
+TEST(Cli, RenderWritesPngAndExrWithAllChannels)
+{
+  fs::path d = temp_dir("cli_render");
+  CliRun r = run_cli("render " + kScene + " --width 40 --height 30 -o " + (d / "x.png").string() + " -o " + (d / "x.exr").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("device: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("Mrays/s"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(d / "x.png"));
+  RenderedImage img = read_exr((d / "x.exr").string());  // checks the channel names too
+  ASSERT_EQ(img.width, 40);
+  ASSERT_EQ(img.height, 30);
+  int hits = 0;
+  for (const PixelResult& p : img.pixels) {
+    if (p.rgba.w == 1.0f) {
+      ++hits;
+      EXPECT_GT(p.normal_depth.w, 0.0f);
+      EXPECT_NEAR(std::sqrt(p.normal_depth.x * p.normal_depth.x + p.normal_depth.y * p.normal_depth.y +
+                            p.normal_depth.z * p.normal_depth.z),
+                  1.0, 1e-3);
+      EXPECT_TRUE(p.status == BC_STATUS_NEWTON || p.status == BC_STATUS_INTERVAL);
+    } else {
+      EXPECT_EQ(p.status, unsigned(BC_STATUS_MISS));
+    }
+  }
+  EXPECT_GT(hits, 100);
+  for (auto& e : fs::directory_iterator(d)) EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos);
+}
+
+TEST(Cli, HelpOnEachCommand)
+{
+  EXPECT_EQ(run_cli("--help").exit_code, 0);
+  CliRun r = run_cli("render --help");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.output.find("--method"), std::string::npos);
+  EXPECT_NE(run_cli("frobnicate").exit_code, 0);
+}
+
+TEST(Cli, DevicesListsPoCL)
+{
+  CliRun r = run_cli("devices");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("Portable Computing Language"), std::string::npos) << r.output;
+}
+
+struct BadRun {
+  const char* name;
+  std::string args;
+  std::string env;
+  std::vector<std::string> expected;
+};
+
+void PrintTo(const BadRun& b, std::ostream* os) { *os << b.name; }
+
+class CliErrors : public ::testing::TestWithParam<BadRun> {};
+
+TEST_P(CliErrors, NonZeroExitClearMessageNoOutput)
+{
+  fs::path d = temp_dir(std::string("cli_err_") + GetParam().name);
+  fs::path bad = d / "bad.json";
+  write_file(bad, "{\"camera\": {\"position\": [0,0,5], \"look_at\": [0,0,0]}, \"nodes\": [[0,0,0,1,2,3]]}");
+  std::string args = GetParam().args;
+  for (auto [key, value] : {std::pair<std::string, std::string>{"@BAD", bad.string()}, {"@OUT", (d / "out.png").string()}, {"@DIR", d.string()}})
+    for (size_t pos; (pos = args.find(key)) != std::string::npos;) args.replace(pos, key.size(), value);
+  std::string env = GetParam().env;
+  for (size_t pos; (pos = env.find("@DIR")) != std::string::npos;) env.replace(pos, 4, d.string());
+  CliRun r = run_cli(args, env);
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("error:"), std::string::npos) << r.output;
+  for (const std::string& s : GetParam().expected) EXPECT_NE(r.output.find(s), std::string::npos) << "'" << s << "' not in:\n" << r.output;
+  EXPECT_FALSE(fs::exists(d / "out.png")) << "an output was left behind";
+  for (auto& e : fs::directory_iterator(d)) EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Inputs, CliErrors,
+    ::testing::Values(
+        BadRun{"MissingScene", "render @DIR/none.json -o @OUT", "", {"none.json", "cannot open"}},
+        BadRun{"BadNode", "render @BAD -o @OUT", "", {"bad.json", "nodes[0]"}},
+        BadRun{"NoOutput", "render " + kScene, "", {"no output"}},
+        BadRun{"BadExtension", "render " + kScene + " --width 8 --height 8 -o @DIR/out.tiff", "", {"out.tiff", "unsupported output format"}},
+        BadRun{"MissingFolder", "render " + kScene + " --width 8 --height 8 -o @DIR/no/such/out.png", "", {"does not exist"}},
+        BadRun{"BadWidth", "render " + kScene + " --width -3 -o @OUT", "", {"camera.width", "outside"}},
+        BadRun{"BadMethod", "render " + kScene + " --method bisect -o @OUT", "", {"--method", "unknown method"}},
+        BadRun{"NotANumber", "render " + kScene + " --tile x -o @OUT", "", {"--tile", "not an integer"}},
+        BadRun{"NoSuchDevice", "render " + kScene + " --device 99 -o @OUT", "", {"--device 99", "no such device"}},
+        // No OpenCL platform at all: the ICD loader finds no vendor files.
+        BadRun{"NoPlatform", "render " + kScene + " -o @OUT", "OCL_ICD_VENDORS=@DIR", {"no OpenCL platform", "pocl-opencl-icd"}},
+        // A kernel that does not compile: the full build log is reported.
+        BadRun{"KernelBuildFailure", "render " + kScene + " --width 8 --height 8 -o @OUT",
+               "BLOBCAST_KERNEL_DIR=" + std::string(BLOBCAST_SOURCE_DIR) + "/tests/data/broken_kernel BLOBCAST_CACHE_DIR=@DIR",
+               {"clBuildProgram failed", "CL_BUILD_PROGRAM_FAILURE", "build log", "render_tiles.cl"}}),
+    [](const ::testing::TestParamInfo<BadRun>& info) { return std::string(info.param.name); });
+
+}  // namespace
+}  // namespace bc::test

@@ -1,0 +1,204 @@
+// blobcast: the command-line tool. Subcommands: render, devices.
+// Errors are exceptions inside the library; this main has the one catch.
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <functional>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "cl/cl_runtime.h"
+#include "io/image_output.h"
+#include "render/frame_setup.h"
+#include "render/renderer.h"
+#include "scene/scene.h"
+
+namespace {
+
+using namespace bc;
+
+const char* kUsage =
+    "usage: blobcast <command> [options]\n"
+    "commands:\n"
+    "  render SCENE.json -o OUT.png|OUT.exr [...]   render a scene (blobcast render --help)\n"
+    "  devices                                      list OpenCL platforms and devices\n"
+    "  help                                         this text\n";
+
+const char* kRenderUsage =
+    "usage: blobcast render SCENE.json -o OUT.png|OUT.exr [-o ...] [options]\n"
+    "  -o PATH                 output; .png: shaded 8-bit image; .exr: R G B A Z N.X N.Y N.Z\n"
+    "                          iterations status evaluations (float). Repeat for several.\n"
+    "  --width N, --height N   image size (overrides camera.width/height)\n"
+    "  --method M              newton | newton+interval | interval (render.method)\n"
+    "  --tile N                tile size in pixels (render.tile)\n"
+    "  --newton-tolerance X    Newton step tolerance, relative to the median radius\n"
+    "  --max-iterations N      Newton iteration budget per initial guess\n"
+    "  --interval-budget N     interval-bound evaluations per ray before 'unresolved'\n"
+    "  --device NAME|INDEX     OpenCL device (also $BLOBCAST_DEVICE; default: a GPU, else the first)\n"
+    "  --reference             render with the host reference (C++, double) instead of OpenCL\n"
+    "  --repeat N              render N times and report the fastest (timing)\n";
+
+// Walks argv; each option's value is checked for presence and form.
+class Args {
+ public:
+  Args(int argc, char** argv, int first) : argv_(argv + first, argv + argc) {}
+  bool done() const { return i_ >= argv_.size(); }
+  std::string next() { return argv_[i_++]; }
+  std::string value(const std::string& opt)
+  {
+    if (done()) fail(opt, ": missing value");
+    return next();
+  }
+  int integer(const std::string& opt)
+  {
+    std::string v = value(opt);
+    char* end = nullptr;
+    long x = std::strtol(v.c_str(), &end, 10);
+    if (v.empty() || *end || x < -2000000000L || x > 2000000000L) fail(opt, ": '", v, "' is not an integer");
+    return static_cast<int>(x);
+  }
+  double number(const std::string& opt)
+  {
+    std::string v = value(opt);
+    char* end = nullptr;
+    double x = std::strtod(v.c_str(), &end);
+    if (v.empty() || *end) fail(opt, ": '", v, "' is not a number");
+    return x;
+  }
+
+ private:
+  std::vector<std::string> argv_;
+  size_t i_ = 0;
+};
+
+int cmd_devices()
+{
+  for (const DeviceInfo& d : list_devices())
+    std::printf("[%d] %s | %s | %s | %s\n", d.index, d.platform.c_str(), d.name.c_str(), d.type.c_str(),
+                d.version.c_str());
+  return 0;
+}
+
+int cmd_render(Args& args)
+{
+  std::string scene_path, device;
+  std::vector<std::string> outputs;
+  bool reference = false;
+  int repeat = 1;
+  std::vector<std::function<void(Scene&)>> overrides;
+  while (!args.done()) {
+    std::string a = args.next();
+    if (a == "--help" || a == "-h") {
+      std::fputs(kRenderUsage, stdout);
+      return 0;
+    } else if (a == "-o" || a == "--output") {
+      outputs.push_back(args.value(a));
+    } else if (a == "--width") {
+      int v = args.integer(a);
+      overrides.push_back([v](Scene& s) { s.camera.width = v; });
+    } else if (a == "--height") {
+      int v = args.integer(a);
+      overrides.push_back([v](Scene& s) { s.camera.height = v; });
+    } else if (a == "--method") {
+      int v = parse_method_name(args.value(a), "--method");
+      overrides.push_back([v](Scene& s) { s.render.method = v; });
+    } else if (a == "--tile") {
+      int v = args.integer(a);
+      overrides.push_back([v](Scene& s) { s.render.tile_size = v; });
+    } else if (a == "--newton-tolerance") {
+      double v = args.number(a);
+      overrides.push_back([v](Scene& s) { s.render.newton_tolerance = v; });
+    } else if (a == "--max-iterations") {
+      int v = args.integer(a);
+      overrides.push_back([v](Scene& s) { s.render.max_newton_iterations = v; });
+    } else if (a == "--interval-budget") {
+      int v = args.integer(a);
+      overrides.push_back([v](Scene& s) { s.render.interval_budget = v; });
+    } else if (a == "--device") {
+      device = args.value(a);
+    } else if (a == "--reference") {
+      reference = true;
+    } else if (a == "--repeat") {
+      repeat = args.integer(a);
+      if (repeat < 1 || repeat > 1000) fail("--repeat: ", repeat, " is outside 1..1000");
+    } else if (!a.empty() && a[0] == '-') {
+      fail("render: unknown option '", a, "' (see blobcast render --help)");
+    } else if (scene_path.empty()) {
+      scene_path = a;
+    } else {
+      fail("render: more than one scene given ('", scene_path, "' and '", a, "')");
+    }
+  }
+  if (scene_path.empty()) fail("render: no scene given (see blobcast render --help)");
+  if (outputs.empty()) fail("render: no output given: add -o OUT.png or -o OUT.exr");
+
+  Scene scene = load_scene(scene_path);
+  for (auto& o : overrides) o(scene);
+  validate_scene(scene);
+  FrameSetup frame = prepare_frame(scene);
+  const RenderParams& p = frame.params;
+  std::printf("blobcast: scene %s: %zu nodes, %s/%s, T = %g, %dx%d, tile %d, method %s\n", scene_path.c_str(),
+              scene.nodes.size(), kernel_name(p.kernel_family), mode_name(p.field_mode), scene.field.threshold,
+              p.width, p.height, p.tile_size, method_name(p.method));
+
+  RenderedImage img;
+  if (reference) {
+    std::printf("blobcast: device: host reference (C++, double precision, 2 threads)\n");
+    img = render_reference(frame, Precision::Double, false).image;
+    img.stats.binning_seconds = frame.binning_seconds;
+    img.stats.tile_entries = frame.bins.node_index.size();
+  } else {
+    ClRuntime runtime(device);
+    std::printf("blobcast: device: %s\n", runtime.description().c_str());
+    DeviceRenderer renderer(runtime);
+    for (int r = 0; r < repeat; ++r) {
+      RenderedImage next = renderer.render(frame);
+      if (r == 0 || next.stats.kernel_seconds < img.stats.kernel_seconds) img = std::move(next);
+      if (r == 0)
+        std::printf("blobcast: kernel variant: %s (%s in %.2f s)\n", renderer.build_options().c_str(),
+                    runtime.last_build_was_cached() ? "loaded from cache" : "built", img.stats.build_seconds);
+    }
+  }
+  const RenderStats& s = img.stats;
+  double seconds = s.binning_seconds + s.kernel_seconds;
+  std::printf("blobcast: rendered in %.4f s (binning %.4f s, %zu tile entries; render %.4f s%s): %.2f Mrays/s\n",
+              seconds, s.binning_seconds, s.tile_entries, s.kernel_seconds, repeat > 1 ? ", fastest" : "",
+              s.rays / seconds * 1e-6);
+  std::printf("blobcast: %.2f field evaluations/ray, %.2f Newton iterations/ray\n", s.mean_evaluations,
+              s.mean_iterations);
+  std::printf("blobcast: %zu hits (%zu by Newton, %zu certified by interval), %zu rays fell back, %zu unresolved%s\n",
+              s.hits, s.newton_hits, s.interval_hits, s.fell_back, s.unresolved,
+              s.streamed ? (", " + std::to_string(s.streamed) + " rays streamed past the ray cache").c_str() : "");
+  for (const std::string& out : outputs) {
+    write_image(out, img);
+    std::printf("blobcast: wrote %s\n", out.c_str());
+  }
+  if (s.unresolved) std::fprintf(stderr, "blobcast: warning: %zu pixels unresolved (status 3 in the EXR)\n", s.unresolved);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  try {
+    if (argc < 2) {
+      std::fputs(kUsage, stderr);
+      return 2;
+    }
+    std::string cmd = argv[1];
+    Args args(argc, argv, 2);
+    if (cmd == "render") return cmd_render(args);
+    if (cmd == "devices") return cmd_devices();
+    if (cmd == "help" || cmd == "--help" || cmd == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    std::fprintf(stderr, "blobcast: unknown command '%s'\n%s", cmd.c_str(), kUsage);
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "blobcast: error: %s\n", e.what());
+    return 1;
+  }
+}
