@@ -10,6 +10,8 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 find_package(OpenCL REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(Ceres REQUIRED)
 find_package(PkgConfig REQUIRED)
 # OpenImageIO's CMake config on Debian 12 points at a missing /usr/include/opencv4.
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
@@ -34,13 +36,37 @@ add_library(blobcast_core STATIC
   host/render/frame_setup.cpp
   host/render/renderer.cpp
   host/io/image_output.cpp
+  host/io/atomic_file.cpp
+  host/scene/scene_writer.cpp
+  host/io/ply_file.cpp
+  host/io/particle_reader.cpp
+  host/scene/camera_framing.cpp
+  host/bench/stress_corpus.cpp
+  host/bench/reference_compare.cpp
+  host/bench/tradeoff.cpp
   ${EMBEDDED})
 target_include_directories(blobcast_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/cl_kernels ${GLM_INCLUDE_DIR})
 target_compile_definitions(blobcast_core PUBLIC CL_TARGET_OPENCL_VERSION=120)
-target_link_libraries(blobcast_core PUBLIC OpenCL::OpenCL nlohmann_json::nlohmann_json PkgConfig::OIIO)
+target_link_libraries(blobcast_core PUBLIC OpenCL::OpenCL nlohmann_json::nlohmann_json PkgConfig::OIIO ZLIB::ZLIB)
 
-add_executable(blobcast tools/blobcast_main.cpp)
-target_link_libraries(blobcast PRIVATE blobcast_core)
+# blobcast fit: node fitting to triangle meshes with Ceres (docs/fitting.md).
+add_library(blobcast_fit STATIC
+  host/fit/triangle_mesh.cpp
+  host/fit/mesh_bvh.cpp
+  host/fit/sphere_grid.cpp
+  host/fit/blob_field.cpp
+  host/fit/fit_samples.cpp
+  host/fit/node_placement.cpp
+  host/fit/fit_residuals.cpp
+  host/fit/fit_problem.cpp
+  host/fit/fit_metrics.cpp
+  host/fit/fit_scene.cpp
+  host/fit/mesh_preview.cpp
+  host/fit/fit_pipeline.cpp)
+target_link_libraries(blobcast_fit PUBLIC blobcast_core Ceres::ceres)
+
+add_executable(blobcast tools/blobcast_main.cpp tools/bench_command.cpp tools/fit/fit_command.cpp)
+target_link_libraries(blobcast PRIVATE blobcast_core blobcast_fit)
 
 include(CTest)
 if(BUILD_TESTING)

@@ -401,8 +401,11 @@ BC_FN int solve_cluster(BC_CONSTANT const RenderParams* p, RaySet* rs, int first
     if (s0 < 0) {
       for (int k = first; k < last && k < first + BC_NEWTON_GUESSES && !found; ++k)
         found = newton_solve(p, rs, clamp(rs->guess[rs->order[k]], A, B), A, B, &res->iterations, root);
-    } else {
-      found = newton_solve(p, rs, A, A, B, &res->iterations, root);
+    } else { /* inside: guess the exits of the nodes' own iso-spheres (mirror of the entry) */
+      for (int k = first; k < last && k < first + BC_NEWTON_GUESSES && !found; ++k) {
+        int c = rs->order[k];
+        found = newton_solve(p, rs, clamp(2 * rs->rec[c].b - rs->guess[c], A, B), A, B, &res->iterations, root);
+      }
     }
     if (method == BC_METHOD_NEWTON) {
       if (found) res->status = BC_STATUS_NEWTON;
@@ -536,19 +539,28 @@ BC_FN RayResult trace_ray(BC_CONSTANT const RenderParams* p, BC_GLOBAL const Nod
     begin = 0;
   }
   real w0 = begin, len = end - begin, root = 0;
+  /* Windows never shrink below 1/4096 of the ray's span, so every window makes progress. */
+  real min_len = (end - begin) * BC_REAL(1.0 / 4096.0);
   int whole = n <= BC_RAY_CAPACITY; /* the first gather already covers the whole ray */
   int r = BC_SEARCH_NONE;
   while (w0 < end) {
-    real w1 = whole ? end : fmin(w0 + len, end);
+    real w1 = end;
     if (!whole) {
       real hb, he;
+      len = fmax(len, min_len);
+      w1 = fmin(w0 + len, end);
       n = ray_gather(&rs, w0, w1, &hb, &he);
-      for (int shrink = 0; n > BC_RAY_CAPACITY && shrink < BC_WINDOW_SHRINKS; ++shrink) {
-        len *= BC_REAL(0.5);
+      for (int shrink = 0; n > BC_RAY_CAPACITY && len > min_len && shrink < BC_WINDOW_SHRINKS; ++shrink) {
+        len = fmax(BC_REAL(0.5) * len, min_len);
         w1 = fmin(w0 + len, end);
         n = ray_gather(&rs, w0, w1, &hb, &he);
       }
-      if (rs.streaming) res.flags |= BC_FLAG_STREAMED;
+      if (!(w1 > w0)) n = ray_gather(&rs, w0, w1 = end, &hb, &he); /* rounding left no room */
+      if (rs.streaming) {
+        /* Streaming evaluates the whole tile list whatever the window: take the rest of the ray. */
+        res.flags |= BC_FLAG_STREAMED;
+        w1 = end;
+      }
     }
     r = solve_window(p, &rs, w0, w1, &sign, &res, &root);
     if (r != BC_SEARCH_NONE) break;

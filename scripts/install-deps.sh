@@ -7,7 +7,7 @@ packages=(
   pocl-opencl-icd ocl-icd-opencl-dev opencl-headers clinfo
   libopenimageio-dev openimageio-tools
   libglfw3-dev libglm-dev libgl-dev xvfb xauth
-  libceres-dev nlohmann-json3-dev libgtest-dev
+  libceres-dev nlohmann-json3-dev libgtest-dev zlib1g-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "bench/tradeoff.h"
 #include "io/image_output.h"
 #include "test_support.h"
 
@@ -135,6 +136,38 @@ INSTANTIATE_TEST_SUITE_P(
                "BLOBCAST_KERNEL_DIR=" + std::string(BLOBCAST_SOURCE_DIR) + "/tests/data/broken_kernel BLOBCAST_CACHE_DIR=@DIR",
                {"clBuildProgram failed", "CL_BUILD_PROGRAM_FAILURE", "build log", "render_tiles.cl"}}),
     [](const ::testing::TestParamInfo<BadRun>& info) { return std::string(info.param.name); });
+
+}  // namespace
+}  // namespace bc::test
+
+namespace bc::test {
+namespace {
+
+TEST(Cli, BenchTradeoffWritesCsvAndPlot)
+{
+  fs::path d = temp_dir("cli_bench");
+  CliRun r = run_cli("bench tradeoff " + kScene + " --width 24 --height 24 --repeats 1 --csv " + (d / "t.csv").string() +
+                     " --plot " + (d / "t.png").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("cost of certainty"), std::string::npos) << r.output;
+  std::ifstream csv(d / "t.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("scene,method,newton_tolerance,max_iterations,tile,hit_tolerance,ms_per_frame", 0), 0u) << header;
+  size_t rows = 0, certified_wrong = 0;
+  while (std::getline(csv, line)) {
+    ++rows;
+    // wrong_pixels is column 12; newton+interval rows must have none on the default scene
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    ASSERT_EQ(cells.size(), 22u) << line;
+    if (cells[1] == "newton+interval") certified_wrong += std::stoul(cells[11]);
+  }
+  EXPECT_EQ(rows, default_tradeoff_settings().size());
+  EXPECT_EQ(certified_wrong, 0u);
+  EXPECT_TRUE(fs::exists(d / "t.png"));
+}
 
 }  // namespace
 }  // namespace bc::test

@@ -41,6 +41,7 @@ inline Scene basic_scene(int kernel, int mode, double threshold, int size = 65, 
   s.field.mode = mode;
   s.field.threshold = threshold;
   s.lights = {{glm::normalize(glm::dvec3(0.3, 0.5, 1)), {1, 1, 1}}};
+  s.lights_follow_camera = false;
   return s;
 }
 

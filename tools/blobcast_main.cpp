@@ -5,14 +5,18 @@
 #include <cstring>
 #include <functional>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "bench_command.h"
 #include "cl/cl_runtime.h"
 #include "io/image_output.h"
+#include "io/particle_reader.h"
 #include "render/frame_setup.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
+#include "fit/fit_command.h"
 
 namespace {
 
@@ -22,11 +26,14 @@ const char* kUsage =
     "usage: blobcast <command> [options]\n"
     "commands:\n"
     "  render SCENE.json -o OUT.png|OUT.exr [...]   render a scene (blobcast render --help)\n"
+    "  fit TARGET.obj -o SCENE.json --nodes N [...] fit nodes to a mesh (blobcast fit --help)\n"
     "  devices                                      list OpenCL platforms and devices\n"
+    "  bench tradeoff SCENE... --csv F --plot F     the speed-accuracy sweep (blobcast bench --help)\n"
     "  help                                         this text\n";
 
 const char* kRenderUsage =
     "usage: blobcast render SCENE.json -o OUT.png|OUT.exr [-o ...] [options]\n"
+    "       blobcast render --particles FILE [--radius R] [--strength S] -o OUT.png [options]\n"
     "  -o PATH                 output; .png: shaded 8-bit image; .exr: R G B A Z N.X N.Y N.Z\n"
     "                          iterations status evaluations (float). Repeat for several.\n"
     "  --width N, --height N   image size (overrides camera.width/height)\n"
@@ -37,7 +44,13 @@ const char* kRenderUsage =
     "  --interval-budget N     interval-bound evaluations per ray before 'unresolved'\n"
     "  --device NAME|INDEX     OpenCL device (also $BLOBCAST_DEVICE; default: a GPU, else the first)\n"
     "  --reference             render with the host reference (C++, double) instead of OpenCL\n"
-    "  --repeat N              render N times and report the fastest (timing)\n";
+    "  --repeat N              render N times and report the fastest (timing)\n"
+    "particles without a scene file (docs/particles.md):\n"
+    "  --particles FILE        render the particles of FILE (.vtk .bgeo .ply .xyz .csv) as nodes, with\n"
+    "                          kernel cubic, mode sum, threshold 0.5, the default lights and a camera that\n"
+    "                          frames them (their bounding sphere in a 40 degree fov_y, 3/4 view, up +y)\n"
+    "  --radius R              node radius R for files without a per-particle radius (required then)\n"
+    "  --strength S            node strength for files without a per-particle strength (default 1)\n";
 
 // Walks argv; each option's value is checked for presence and form.
 class Args {
@@ -82,7 +95,9 @@ int cmd_devices()
 
 int cmd_render(Args& args)
 {
-  std::string scene_path, device;
+  std::string scene_path, device, particles_path;
+  std::optional<double> radius;
+  std::optional<double> strength;
   std::vector<std::string> outputs;
   bool reference = false;
   int repeat = 1;
@@ -115,6 +130,12 @@ int cmd_render(Args& args)
     } else if (a == "--interval-budget") {
       int v = args.integer(a);
       overrides.push_back([v](Scene& s) { s.render.interval_budget = v; });
+    } else if (a == "--particles") {
+      particles_path = args.value(a);
+    } else if (a == "--radius") {
+      radius = args.number(a);
+    } else if (a == "--strength") {
+      strength = args.number(a);
     } else if (a == "--device") {
       device = args.value(a);
     } else if (a == "--reference") {
@@ -130,10 +151,31 @@ int cmd_render(Args& args)
       fail("render: more than one scene given ('", scene_path, "' and '", a, "')");
     }
   }
-  if (scene_path.empty()) fail("render: no scene given (see blobcast render --help)");
+  if (!scene_path.empty() && !particles_path.empty())
+    fail("render: give a scene or --particles, not both (a scene file loads particles with \"nodes_file\")");
+  if (particles_path.empty() && (radius || strength))
+    fail("render: --radius and --strength need --particles (in a scene file: nodes_file.radius and .strength)");
+  if (scene_path.empty() && particles_path.empty())
+    fail("render: no scene given: give SCENE.json or --particles FILE (see blobcast render --help)");
   if (outputs.empty()) fail("render: no output given: add -o OUT.png or -o OUT.exr");
 
-  Scene scene = load_scene(scene_path);
+  Scene scene;
+  if (!particles_path.empty()) {
+    auto t0 = std::chrono::steady_clock::now();
+    ParticleSet particles = read_particles(particles_path);
+    double read_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("blobcast: read %zu particles from %s in %.3f s (per-particle:%s%s%s%s)\n", particles.positions.size(),
+                particles_path.c_str(), read_seconds, particles.radius.empty() ? "" : " radius",
+                particles.strength.empty() ? "" : " strength", particles.velocity.empty() ? "" : " velocity",
+                particles.radius.empty() && particles.strength.empty() && particles.velocity.empty() ? " none" : "");
+    scene = particle_scene(particles, radius, strength.value_or(1.0));
+    scene_path = particles_path;
+    const Camera& c = scene.camera;
+    std::printf("blobcast: camera framed: position [%g, %g, %g], look_at [%g, %g, %g], fov_y %g\n", c.position.x,
+                c.position.y, c.position.z, c.look_at.x, c.look_at.y, c.look_at.z, c.fov_y);
+  } else {
+    scene = load_scene(scene_path);
+  }
   for (auto& o : overrides) o(scene);
   validate_scene(scene);
   FrameSetup frame = prepare_frame(scene);
@@ -191,6 +233,8 @@ int main(int argc, char** argv)
     Args args(argc, argv, 2);
     if (cmd == "render") return cmd_render(args);
     if (cmd == "devices") return cmd_devices();
+    if (cmd == "bench") return run_bench_command(argc, argv, 2);
+    if (cmd == "fit") return run_fit_command(std::vector<std::string>(argv + 2, argv + argc));
     if (cmd == "help" || cmd == "--help" || cmd == "-h") {
       std::fputs(kUsage, stdout);
       return 0;

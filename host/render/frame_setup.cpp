@@ -107,7 +107,9 @@ FrameSetup prepare_frame(const Scene& scene)
   p.up = f4(u);
   p.light_count = static_cast<int>(scene.lights.size());
   for (int l = 0; l < p.light_count; ++l) {
-    p.light_direction[l] = f4(scene.lights[l].direction);
+    glm::dvec3 d = scene.lights[l].direction;
+    if (scene.lights_follow_camera) d = d.x * r + d.y * u - d.z * f;
+    p.light_direction[l] = f4(glm::normalize(d));
     p.light_color[l] = f4(scene.lights[l].color);
   }
   p.base_color = f4(scene.material.color, 1);

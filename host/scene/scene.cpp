@@ -1,6 +1,7 @@
 #include "scene/scene.h"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -9,6 +10,8 @@
 
 #include "core/error.h"
 #include "core/shared_types_host.h"
+#include "io/particle_reader.h"
+#include "scene/camera_framing.h"
 
 namespace bc {
 namespace {
@@ -184,10 +187,37 @@ void parse_render(const json& j, const Where& w, RenderSettings& r)
   if (j.contains("interval_budget")) r.interval_budget = integer(j["interval_budget"], w.at("interval_budget"));
 }
 
+// In camera space (x right, y up, z towards the viewer): a key light above left, a fill.
+// "nodes_file": {"path": ..., "radius": R, "strength": s}: the particles of a file, appended as nodes.
+void parse_nodes_file(const json& j, const Where& w, std::vector<SceneNode>& nodes)
+{
+  check_keys(j, w, {"path", "radius", "strength"});
+  if (!j.contains("path")) bad(w.at("path"), "missing (the particle file, relative to the scene file's folder)");
+  std::string rel = text_value(j["path"], w.at("path"));
+  if (rel.empty()) bad(w.at("path"), "is empty");
+  std::optional<double> radius;
+  if (j.contains("radius")) {
+    radius = number(j["radius"], w.at("radius"));
+    if (!(*radius > 0)) bad(w.at("radius"), *radius, " must be > 0");
+  }
+  double strength = j.contains("strength") ? number(j["strength"], w.at("strength")) : 1.0;
+  std::filesystem::path path(rel);
+  if (path.is_relative()) path = std::filesystem::path(w.file).parent_path() / path;
+  ParticleSet particles;
+  try {
+    particles = read_particles(path.string());
+  } catch (const Error& e) {
+    bad(w, e.what());
+  }
+  if (nodes.size() + particles.positions.size() > kMaxNodes)
+    bad(w, nodes.size(), " nodes and ", particles.positions.size(), " particles exceed the limit of ", kMaxNodes, " nodes");
+  append_particles(nodes, particles, radius, strength, w.file + ": " + w.at("radius").path);
+}
+
 std::vector<Light> default_lights()
 {
-  return {{glm::normalize(glm::dvec3(-0.4, 0.7, 0.6)), {0.85, 0.82, 0.78}},
-          {glm::normalize(glm::dvec3(0.6, -0.2, 0.5)), {0.25, 0.28, 0.35}}};
+  return {{glm::normalize(glm::dvec3(-0.45, 0.65, 0.6)), {0.85, 0.82, 0.78}},
+          {glm::normalize(glm::dvec3(0.6, -0.25, 0.5)), {0.25, 0.28, 0.35}}};
 }
 
 }  // namespace
@@ -263,16 +293,25 @@ Scene parse_scene(const std::string& text, const std::string& source)
     fail(source, ": malformed JSON: ", e.what());
   }
   Where top{source, ""};
-  check_keys(doc, top, {"camera", "field", "nodes", "lights", "material", "background", "render"});
+  check_keys(doc, top, {"camera", "field", "nodes", "nodes_file", "lights", "material", "background", "render"});
   Scene scene;
   scene.source = source;
-  if (!doc.contains("camera")) bad(top.at("camera"), "missing (a scene needs a camera)");
-  parse_camera(doc["camera"], top.at("camera"), scene.camera);
+  const bool has_file = doc.contains("nodes_file");
+  if (!doc.contains("camera") && !has_file) bad(top.at("camera"), "missing (a scene needs a camera)");
+  if (doc.contains("camera")) parse_camera(doc["camera"], top.at("camera"), scene.camera);
   if (doc.contains("field")) parse_field(doc["field"], top.at("field"), scene.field);
-  if (!doc.contains("nodes")) bad(top.at("nodes"), "missing (an empty list [] renders the background)");
-  parse_nodes(doc["nodes"], top.at("nodes"), scene.nodes);
+  if (!doc.contains("nodes") && !has_file) bad(top.at("nodes"), "missing (an empty list [] renders the background)");
+  if (doc.contains("nodes")) parse_nodes(doc["nodes"], top.at("nodes"), scene.nodes);
+  if (has_file) parse_nodes_file(doc["nodes_file"], top.at("nodes_file"), scene.nodes);
+  if (!doc.contains("camera")) {  // nodes_file without a camera: one that frames the nodes
+    if (scene.nodes.empty()) bad(top.at("camera"), "missing, and there are no nodes to frame (nodes_file has no particles)");
+    scene.camera = frame_nodes(scene.nodes);
+  }
   scene.lights = default_lights();
-  if (doc.contains("lights")) parse_lights(doc["lights"], top.at("lights"), scene.lights);
+  if (doc.contains("lights")) {
+    parse_lights(doc["lights"], top.at("lights"), scene.lights);
+    scene.lights_follow_camera = false;
+  }
   if (doc.contains("material")) parse_material(doc["material"], top.at("material"), scene.material);
   if (doc.contains("background")) parse_background(doc["background"], top.at("background"), scene.background);
   if (doc.contains("render")) parse_render(doc["render"], top.at("render"), scene.render);
@@ -315,6 +354,36 @@ void validate_scene(const Scene& s)
     if (s.field.mode == BC_MODE_RATIO && !(n.strength > 0))
       fail(f, ": nodes[", i, "][4]: strength ", n.strength, " must be > 0 in ratio mode");
   }
+}
+
+void append_particles(std::vector<SceneNode>& nodes, const ParticleSet& particles, std::optional<double> radius,
+                      double strength, const std::string& where)
+{
+  const size_t n = particles.positions.size();
+  if (particles.radius.empty() && !radius && n > 0)
+    fail(where, ": missing (", particles.source, " has no per-particle radius; give a default radius)");
+  if (radius && !(std::isfinite(*radius) && *radius > 0)) fail(where, ": ", *radius, " must be finite and > 0");
+  if (!std::isfinite(strength)) fail(where, ": the default strength ", strength, " is not finite");
+  if (nodes.size() + n > kMaxNodes) fail(where, ": ", nodes.size() + n, " nodes exceed the limit of ", kMaxNodes);
+  nodes.reserve(nodes.size() + n);
+  for (size_t i = 0; i < n; ++i)
+    nodes.push_back({particles.positions[i], particles.radius.empty() ? *radius : particles.radius[i],
+                     particles.strength.empty() ? strength : particles.strength[i]});
+}
+
+Scene particle_scene(const ParticleSet& particles, std::optional<double> radius, double strength)
+{
+  Scene s;
+  s.source = particles.source;
+  s.field.kernel = BC_KERNEL_CUBIC;
+  s.field.mode = BC_MODE_SUM;
+  s.field.threshold = 0.5;
+  s.lights = default_lights();
+  append_particles(s.nodes, particles, radius, strength, "--radius");
+  if (s.nodes.empty()) fail(particles.source, ": no particles to render");
+  s.camera = frame_nodes(s.nodes);
+  validate_scene(s);
+  return s;
 }
 
 Scene load_scene(const std::string& path)

@@ -1,6 +1,7 @@
 #pragma once
 // The scene as the user wrote it, in double precision and world coordinates.
 // Format: docs/scene-format.md.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,7 +32,7 @@ struct SceneNode {
 };
 
 struct Light {
-  glm::dvec3 direction;  // towards the light, unit
+  glm::dvec3 direction;  // towards the light, unit (world space; camera space for the defaults)
   glm::dvec3 color;
 };
 
@@ -62,6 +63,7 @@ struct Scene {
   FieldSettings field;
   std::vector<SceneNode> nodes;
   std::vector<Light> lights;
+  bool lights_follow_camera = true;  // no "lights" key: default lights, given in camera space
   Material material;
   Background background;
   RenderSettings render;
@@ -74,6 +76,18 @@ inline constexpr size_t kMaxNodes = 50'000'000;
 
 Scene load_scene(const std::string& path);
 Scene parse_scene(const std::string& text, const std::string& source);
+
+struct ParticleSet;  // io/particle_reader.h
+
+// Appends particles as nodes: each takes the file's own radius / strength where it has them,
+// else `radius` / `strength`. Fails naming `where` when neither gives a radius, or when a
+// default is not finite or the radius not > 0.
+void append_particles(std::vector<SceneNode>& nodes, const ParticleSet& particles, std::optional<double> radius,
+                      double strength, const std::string& where);
+
+// The scene of `blobcast render --particles` (no scene file): kernel cubic, mode sum,
+// threshold 0.5, the default lights and material, a camera that frames the particles.
+Scene particle_scene(const ParticleSet& particles, std::optional<double> radius, double strength);
 
 // Checks what the parser cannot see alone (also after command-line overrides).
 void validate_scene(const Scene& scene);

@@ -1,0 +1,126 @@
+#include "bench/reference_compare.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace bc {
+namespace {
+
+bool hit(const PixelResult& p) { return p.status == BC_STATUS_NEWTON || p.status == BC_STATUS_INTERVAL; }
+
+double percentile(std::vector<double>& v, double p)
+{
+  if (v.empty()) return 0;
+  size_t k = std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+
+}  // namespace
+
+void FieldProbe::evaluate(glm::dvec3 x, double& g, glm::dvec3& grad, double& local_radius) const
+{
+  const RenderParams& p = frame_.params;
+  double s1 = 0, s2 = 0, kmax = 0;
+  glm::dvec3 g1(0), g2(0);
+  local_radius = frame_.median_radius;
+  for (const cpu64::NodeT& n : frame_.nodes64) {
+    glm::dvec3 d = x - glm::dvec3(n.centre_radius.x, n.centre_radius.y, n.centre_radius.z);
+    double q = glm::dot(d, d) * n.strength_hull.w;
+    if (q >= 1) continue;
+    double k = n.strength_hull.x * cpu64::kernel_value(&p, q);
+    glm::dvec3 gk = (n.strength_hull.x * cpu64::kernel_slope(&p, q) * 2 * n.strength_hull.w) * d;
+    s1 += k;
+    s2 += k * k;
+    g1 += gk;
+    g2 += (2 * k) * gk;
+    if (std::fabs(k) > kmax) {
+      kmax = std::fabs(k);
+      local_radius = n.centre_radius.w;
+    }
+  }
+  if (p.field_mode == BC_MODE_SUM) {
+    g = s1 - p.threshold;
+    grad = g1;
+  } else if (s1 > 0) {
+    double f = s2 / s1;
+    g = f - p.threshold;
+    grad = (g2 - f * g1) / s1;
+  } else {
+    g = -p.threshold;
+    grad = glm::dvec3(0);
+  }
+}
+
+double FieldProbe::value(glm::dvec3 x) const
+{
+  double g, r;
+  glm::dvec3 grad;
+  evaluate(x, g, grad, r);
+  return g + frame_.params.threshold;
+}
+
+CertifiedReference certified_reference(const Scene& scene, double slack, bool brute_force)
+{
+  CertifiedReference ref;
+  ref.threshold_slack = slack;
+  Scene s = scene;
+  s.render.method = BC_METHOD_INTERVAL;
+  s.render.interval_budget = 1000000;
+  ref.exact = render_reference(prepare_frame(s), Precision::Double, brute_force);
+  s.field.threshold = scene.field.threshold * (1 - slack);
+  ref.lower = render_reference(prepare_frame(s), Precision::Double, brute_force);
+  s.field.threshold = scene.field.threshold * (1 + slack);
+  ref.upper = render_reference(prepare_frame(s), Precision::Double, brute_force);
+  return ref;
+}
+
+ErrorReport compare_to_reference(const Scene& scene, const RenderedImage& img, const CertifiedReference& ref,
+                                 double surface_tolerance, double depth_tolerance)
+{
+  FrameSetup frame = prepare_frame(scene);
+  FieldProbe probe(frame);
+  ErrorReport r;
+  std::vector<double> geometric, normal;
+  const double median = frame.median_radius;
+  for (size_t k = 0; k < img.pixels.size(); ++k) {
+    const PixelResult& px = img.pixels[k];
+    r.unresolved += px.status == BC_STATUS_UNRESOLVED;
+    const PixelResult &e = ref.exact.image.pixels[k], &lo = ref.lower.image.pixels[k], &hi = ref.upper.image.pixels[k];
+    // Ambiguous: the answer flips, or the first layer jumps, within the threshold slack.
+    bool ambiguous = hit(lo) != hit(hi) || hit(lo) != hit(e) ||
+                     (hit(e) && std::max(std::fabs(ref.lower.depth[k] - ref.exact.depth[k]),
+                                         std::fabs(ref.upper.depth[k] - ref.exact.depth[k])) > depth_tolerance * median);
+    if (hit(px)) {
+      glm::dvec3 d = glm::normalize(glm::dvec3(cpu64::camera_ray(&frame.params, int(k % img.width), int(k / img.width))));
+      glm::dvec3 x = double(px.normal_depth.w) * d;
+      double g, local;
+      glm::dvec3 grad;
+      probe.evaluate(x, g, grad, local);
+      double len = glm::length(grad);
+      double dist = len > 0 ? std::fabs(g) / len : (g == 0 ? 0 : HUGE_VAL);
+      if (!ambiguous && dist > surface_tolerance * local) ++r.off_surface;
+      geometric.push_back(dist / median);
+      if (len > 0) {
+        glm::dvec3 n_ref = -grad / len, n(px.normal_depth.x, px.normal_depth.y, px.normal_depth.z);
+        normal.push_back(std::acos(std::clamp(glm::dot(n_ref, n) / std::max(glm::length(n), 1e-30), -1.0, 1.0)) * 180 / M_PI);
+      }
+    }
+    if (ambiguous) {
+      ++r.ambiguous;
+      continue;
+    }
+    if (hit(px) != hit(e)) ++r.wrong_hit_miss;
+    else if (hit(px) && px.normal_depth.w > ref.exact.depth[k] + depth_tolerance * median) ++r.later_layer;
+  }
+  r.wrong = r.wrong_hit_miss + r.later_layer + r.off_surface;
+  r.geometric_max = geometric.empty() ? 0 : *std::max_element(geometric.begin(), geometric.end());
+  r.geometric_p99 = percentile(geometric, 0.99);
+  r.geometric_p50 = percentile(geometric, 0.5);
+  r.normal_max_deg = normal.empty() ? 0 : *std::max_element(normal.begin(), normal.end());
+  r.normal_p99_deg = percentile(normal, 0.99);
+  r.normal_p50_deg = percentile(normal, 0.5);
+  return r;
+}
+
+}  // namespace bc

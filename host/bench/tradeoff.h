@@ -1,0 +1,55 @@
+#pragma once
+// The speed-accuracy sweep behind `blobcast bench tradeoff`: each setting of the knobs users
+// trade is timed on the device and judged against the certified double reference.
+#include <string>
+#include <vector>
+
+#include "bench/reference_compare.h"
+#include "cl/cl_runtime.h"
+#include "scene/scene.h"
+
+namespace bc {
+
+struct TradeoffSetting {
+  int method;
+  double newton_tolerance;
+  int max_iterations;
+  int tile;
+  double hit_tolerance;
+  std::string label() const;
+};
+
+struct TradeoffRow {
+  std::string scene;
+  TradeoffSetting setting;
+  double ms_per_frame = 0;
+  double mrays_per_s = 0;
+  double evaluations_per_ray = 0;
+  size_t fell_back = 0;
+  ErrorReport error;
+};
+
+// The default sweep: method x Newton tolerance x iteration budget, tile sizes, and the
+// interval search's hit tolerance.
+std::vector<TradeoffSetting> default_tradeoff_settings();
+
+// Times each setting (fastest of `repeats` frames) on each scene.
+std::vector<TradeoffRow> run_tradeoff(ClRuntime& runtime, const std::vector<Scene>& scenes,
+                                      const std::vector<TradeoffSetting>& settings, int repeats, bool verbose);
+
+void write_tradeoff_csv(const std::string& path, const std::vector<TradeoffRow>& rows);
+
+// Settings not dominated in (time, wrong pixels, geometric p99), summed over scenes.
+struct ParetoPoint {
+  TradeoffSetting setting;
+  double ms = 0;           // summed over scenes
+  double wrong = 0;        // summed over scenes
+  double geometric_p99 = 0;  // worst over scenes
+  bool on_front = false;
+};
+std::vector<ParetoPoint> pareto_points(const std::vector<TradeoffRow>& rows);
+
+// Draws time against wrong pixels, the front joined, as a PNG (OpenImageIO).
+void write_pareto_plot(const std::string& path, const std::vector<ParetoPoint>& points, const std::string& title);
+
+}  // namespace bc

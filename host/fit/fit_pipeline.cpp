@@ -1,0 +1,179 @@
+#include "fit/fit_pipeline.h"
+
+#include <chrono>
+#include <cmath>
+#include <ostream>
+
+#include <nlohmann/json.hpp>
+
+#include "cl/cl_runtime.h"
+#include "core/error.h"
+#include "fit/blob_field.h"
+#include "fit/fit_scene.h"
+#include "fit/mesh_bvh.h"
+#include "fit/mesh_preview.h"
+#include "fit/node_placement.h"
+#include "io/atomic_file.h"
+#include "io/image_output.h"
+#include "render/frame_setup.h"
+#include "render/renderer.h"
+#include "scene/scene_writer.h"
+
+namespace bc::fit {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+}  // namespace
+
+FitOutcome run_fit(const FitRequest& rq, std::ostream* progress)
+{
+  auto t_start = Clock::now();
+  FitOutcome out;
+  if (rq.nodes < 0) fail(rq.target, ": --nodes ", rq.nodes, " must be at least 1");
+  if (rq.nodes == 0 && rq.centres_path.empty()) fail(rq.target, ": --nodes 0: at least one node is needed");
+  if (!(rq.fit.field.threshold > 0)) fail(rq.target, ": --threshold ", rq.fit.field.threshold, " must be > 0");
+
+  // Target.
+  TriangleMesh mesh = load_mesh(rq.target);
+  out.mesh = prepare_mesh(mesh);
+  MeshBvh bvh(mesh);
+  const double L = out.mesh.diagonal();
+  if (progress)
+    *progress << "fit: target " << rq.target << ": " << out.mesh.vertices << " vertices, " << out.mesh.triangles
+              << " triangles, " << out.mesh.boundary_edges << " boundary edges"
+              << (out.mesh.flipped ? ", triangles reversed to face outward" : "") << ", diagonal " << L << "\n";
+
+  auto t = Clock::now();
+  SamplingOptions so = rq.sampling;
+  so.seed = rq.seed;
+  so.threads = rq.fit.threads;
+  FitSamples samples = sample_target(bvh, out.mesh, so);
+  out.surface_samples = samples.surface.size();
+  out.interior_samples = samples.interior_count();
+  out.exterior_samples = samples.volume.size() - out.interior_samples;
+  out.sampling_seconds = since(t);
+
+  // Initial nodes.
+  t = Clock::now();
+  std::vector<SceneNode> initial;
+  if (!rq.centres_path.empty()) {
+    Scene given = load_scene(rq.centres_path);
+    if (given.nodes.empty()) fail(rq.centres_path, ": the scene has no nodes to take centres from");
+    if (rq.nodes != 0 && static_cast<size_t>(rq.nodes) != given.nodes.size())
+      fail(rq.centres_path, ": holds ", given.nodes.size(), " nodes but --nodes asks for ", rq.nodes);
+    std::vector<glm::dvec3> centres;
+    for (const SceneNode& n : given.nodes) centres.push_back(n.centre);
+    initial = nodes_at_centres(rq.fit.field, bvh, centres, rq.radius_scale, 0.01 * L);
+    out.candidates = centres.size();
+  } else {
+    size_t wanted = static_cast<size_t>(rq.nodes);
+    if (wanted > out.interior_samples)
+      fail(rq.target, ": --nodes ", wanted, " exceeds the ", out.interior_samples,
+           " interior samples; lower --nodes or raise --samples");
+    size_t count = samples.surface.size();
+    std::vector<MedialBall> balls = medial_balls(bvh, samples, count, rq.fit.threads);
+    out.candidates = balls.size();
+    std::vector<MedialBall> chosen = choose_covering_balls(balls, samples, wanted, rq.target);
+    std::vector<glm::dvec3> centres;
+    for (const MedialBall& b : chosen) centres.push_back(b.centre);
+    for (const MedialBall& b : chosen)
+      initial.push_back({b.centre, support_radius_for(rq.fit.field, 1.0, b.radius * rq.radius_scale), 1.0});
+  }
+  double factor = balance_radii(rq.fit.field, initial, samples);
+  out.placement_seconds = since(t);
+  if (progress)
+    *progress << "fit: " << samples.surface.size() << " surface samples, " << out.interior_samples << " interior, "
+              << out.exterior_samples << " exterior; " << initial.size() << " nodes ("
+              << (rq.centres_path.empty() ? "placed on inscribed balls" : "centres from " + rq.centres_path)
+              << "), radii balanced by a factor " << factor << "\n";
+
+  // Fit.
+  out.result = fit_nodes(samples, initial, rq.fit, progress);
+
+  // Scene.
+  Camera cam = framing_camera(out.mesh.lo, out.mesh.hi, rq.view, rq.image_size, rq.image_size);
+  out.scene = fit_scene(rq.fit.field, out.result.nodes, cam, rq.scene_path.empty() ? "fit" : rq.scene_path);
+  validate_scene(out.scene);
+  if (!rq.scene_path.empty()) write_scene(out.scene, rq.scene_path);
+
+  // Error.
+  t = Clock::now();
+  BlobField field(rq.fit.field, out.result.nodes);
+  MetricOptions mo = rq.metrics;
+  mo.threads = rq.fit.threads;
+  out.error = measure_fit(field, bvh, out.mesh.lo, out.mesh.hi, mo);
+  out.metric_seconds = since(t);
+
+  // Image: target (CPU ray caster) | fit (DeviceRenderer), same camera.
+  if (!rq.image_path.empty()) {
+    t = Clock::now();
+    FrameSetup frame = prepare_frame(out.scene);
+    ClRuntime runtime(rq.device);
+    DeviceRenderer renderer(runtime);
+    RenderedImage fitted = renderer.render(frame);
+    RenderedImage target = render_mesh(bvh, frame, out.scene.camera.position, rq.fit.threads);
+    write_image(rq.image_path, side_by_side(target, fitted));
+    out.image_seconds = since(t);
+    if (progress)
+      *progress << "fit: image " << rq.image_path << " (target | fit on " << runtime.description() << ")\n";
+  }
+  out.total_seconds = since(t_start);
+  if (!rq.report_path.empty()) write_file_atomically(rq.report_path, fit_report_json(rq, out));
+  return out;
+}
+
+std::string fit_report_json(const FitRequest& rq, const FitOutcome& o)
+{
+  using nlohmann::json;
+  auto pct = [](double x) { return 100 * x; };
+  auto stats = [&](const DistanceStats& d) {
+    return json{{"rms_percent", pct(d.rms)},
+                {"mean_percent", pct(d.mean)},
+                {"max_percent", pct(d.max)},
+                {"max_at", {d.max_at.x, d.max_at.y, d.max_at.z}},
+                {"samples", d.samples}};
+  };
+  json j;
+  j["target"] = rq.target;
+  j["scene"] = rq.scene_path;
+  j["mesh"] = {{"vertices", o.mesh.vertices},
+               {"triangles", o.mesh.triangles},
+               {"boundary_edges", o.mesh.boundary_edges},
+               {"bounding_box", {{o.mesh.lo.x, o.mesh.lo.y, o.mesh.lo.z}, {o.mesh.hi.x, o.mesh.hi.y, o.mesh.hi.z}}},
+               {"diagonal", o.mesh.diagonal()}};
+  j["field"] = {{"kernel", kernel_name(rq.fit.field.kernel)},
+                {"mode", mode_name(rq.fit.field.mode)},
+                {"threshold", rq.fit.field.threshold},
+                {"sharpness", rq.fit.field.sharpness}};
+  j["nodes"] = o.result.nodes.size();
+  j["node_centres"] = rq.centres_path.empty() ? "inscribed balls (automatic)" : rq.centres_path;
+  j["fitted"] = {{"radii", true}, {"centres", rq.fit.fit_centres}, {"strengths", rq.fit.fit_strengths}};
+  j["seed"] = rq.seed;
+  j["samples"] = {{"surface", o.surface_samples}, {"interior", o.interior_samples}, {"exterior", o.exterior_samples}};
+  j["solver"] = {{"iterations", o.result.iterations},
+                 {"rounds", o.result.rounds},
+                 {"residual_blocks", o.result.residual_blocks},
+                 {"mean_nodes_per_sample", o.result.mean_nodes_per_residual},
+                 {"initial_cost", o.result.initial_cost},
+                 {"final_cost", o.result.final_cost},
+                 {"termination", o.result.termination},
+                 {"threads", rq.fit.threads}};
+  j["error"] = {{"rms_percent_of_diagonal", pct(o.error.rms)},
+                {"hausdorff_percent_of_diagonal", pct(o.error.hausdorff)},
+                {"target_to_fit", stats(o.error.target_to_fit)},
+                {"fit_to_target", stats(o.error.fit_to_target)},
+                {"target_points_without_fit", o.error.unreached},
+                {"normal_mean_degrees", o.error.normal_mean_degrees},
+                {"grid_resolution", o.error.grid_resolution}};
+  j["seconds"] = {{"sampling", o.sampling_seconds},
+                  {"placement", o.placement_seconds},
+                  {"solve", o.result.seconds},
+                  {"error_measurement", o.metric_seconds},
+                  {"image", o.image_seconds},
+                  {"total", o.total_seconds}};
+  return j.dump(2) + "\n";
+}
+
+}  // namespace bc::fit

@@ -1,0 +1,46 @@
+#pragma once
+// `blobcast fit` end to end: target mesh -> samples -> initial nodes -> Ceres fit -> scene,
+// error measurement, report and side-by-side image.
+#include <iosfwd>
+#include <string>
+
+#include "fit/fit_metrics.h"
+#include "fit/fit_problem.h"
+#include "fit/fit_samples.h"
+#include "fit/triangle_mesh.h"
+#include "scene/scene.h"
+
+namespace bc::fit {
+
+struct FitRequest {
+  std::string target;        // mesh file
+  std::string scene_path;    // output scene (empty: not written)
+  std::string report_path;   // output report (empty: none)
+  std::string image_path;    // side-by-side PNG (empty: none)
+  std::string centres_path;  // scene whose node centres are used (empty: placed automatically)
+  int nodes = 0;             // 0 with centres_path: as many as the file has
+  uint64_t seed = 1;
+  double radius_scale = 0.9; // initial solo radius / distance to the surface
+  glm::dvec3 view{0.45, 0.3, 1.0};  // camera direction from the target's centre
+  int image_size = 512;      // camera width and height of the written scene and of each image half
+  std::string device;        // OpenCL device selector for the image
+  FitOptions fit;
+  SamplingOptions sampling;
+  MetricOptions metrics;
+};
+
+struct FitOutcome {
+  MeshSummary mesh;
+  size_t surface_samples = 0, interior_samples = 0, exterior_samples = 0;
+  size_t candidates = 0;    // inscribed balls centres were chosen from
+  FitResult result;
+  FitError error;
+  Scene scene;
+  double sampling_seconds = 0, placement_seconds = 0, metric_seconds = 0, image_seconds = 0, total_seconds = 0;
+};
+
+FitOutcome run_fit(const FitRequest& request, std::ostream* progress);
+
+std::string fit_report_json(const FitRequest& request, const FitOutcome& outcome);
+
+}  // namespace bc::fit

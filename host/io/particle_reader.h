@@ -1,0 +1,36 @@
+#pragma once
+// Particle files (SPH fluid frames and the like) read as point sets with optional
+// per-particle attributes. Formats and attribute names: docs/particles.md.
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace bc {
+
+struct ParticleSet {
+  std::string source;                 // the file, for messages
+  std::vector<glm::dvec3> positions;
+  std::vector<double> radius;         // empty or one per particle
+  std::vector<double> strength;       // empty or one per particle
+  std::vector<glm::dvec3> velocity;   // empty or one per particle
+};
+
+// The most particles one file may hold (the scene's node limit).
+inline constexpr size_t kMaxParticles = 50'000'000;
+
+// Reads a particle file, the format chosen by the extension (case-insensitive):
+//   .vtk   VTK legacy, ASCII or BINARY (big-endian), DATASET UNSTRUCTURED_GRID or POLYDATA
+//   .bgeo  Houdini classic BGEO (V5), gzip-compressed or not (also .bgeo.gz)
+//   .ply   PLY, ascii / binary_little_endian / binary_big_endian, element vertex
+//   .xyz   raw little-endian float32 x y z triples
+//   .csv   a header line naming the columns, then comma-separated rows
+// Positions, radii and strengths are checked (finite; radius > 0). Errors are bc::Error
+// naming the file, the line or byte offset, and the cause.
+ParticleSet read_particles(const std::string& path);
+
+// The same on bytes already in memory; `path` names the file and picks the format.
+ParticleSet parse_particles(const std::string& data, const std::string& path);
+
+}  // namespace bc

@@ -1,0 +1,54 @@
+// The stress corpus, every kernel and mode: newton+interval must give zero wrong pixels
+// against the double-precision interval-certified reference; Newton alone is recorded.
+#include <chrono>
+
+#include "bench/reference_compare.h"
+#include "bench/stress_corpus.h"
+#include "test_support.h"
+
+namespace bc::test {
+namespace {
+
+class StressCorpus : public ::testing::TestWithParam<std::tuple<int, int>> {};
+
+TEST_P(StressCorpus, CertifiedMethodHasNoWrongPixels)
+{
+  auto [kernel, mode] = GetParam();
+  size_t cases = 0;
+  for (StressCase& c : stress_corpus(kernel, mode)) {
+    SCOPED_TRACE(c.name);
+    auto t0 = std::chrono::steady_clock::now();
+    CertifiedReference ref = certified_reference(c.scene);
+    double ref_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    size_t ref_hits = ref.exact.image.stats.hits, pixels = ref.exact.image.pixels.size();
+    EXPECT_GT(ref_hits, 0u) << "the case must show some surface";
+    Scene certified = c.scene;
+    certified.render.method = BC_METHOD_NEWTON_INTERVAL;
+    RenderedImage img = render_device(certified);
+    ErrorReport e = compare_to_reference(certified, img, ref);
+    EXPECT_EQ(e.unresolved, 0u);
+    EXPECT_EQ(e.wrong, 0u) << "hit/miss " << e.wrong_hit_miss << ", later layer " << e.later_layer << ", off surface "
+                           << e.off_surface << " (ambiguous skipped: " << e.ambiguous << ")";
+    EXPECT_LT(e.ambiguous, pixels / 20) << "too many pixels left undecided by the reference";
+
+    Scene newton = c.scene;
+    newton.render.method = BC_METHOD_NEWTON;
+    ErrorReport en = compare_to_reference(newton, render_device(newton), ref);
+    std::printf("  %-20s %-7s %-5s ref hits %5zu | newton wrong %4zu | newton+interval wrong %zu, fell back %zu (reference %.2f s)\n",
+                c.name.c_str(), kernel_name(kernel), mode_name(mode), ref_hits, en.wrong, e.wrong, img.stats.fell_back, ref_seconds);
+    std::fflush(stdout);
+    RecordProperty(c.name + "_newton_wrong", static_cast<int>(en.wrong));
+    ++cases;
+  }
+  EXPECT_GE(cases, mode == BC_MODE_SUM ? 12u : 11u);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllKernels, StressCorpus,
+                         ::testing::Combine(::testing::Range(0, 5), ::testing::Values(BC_MODE_SUM, BC_MODE_RATIO)),
+                         [](const ::testing::TestParamInfo<std::tuple<int, int>>& info) {
+                           return std::string(kernel_name(std::get<0>(info.param))) + "_" +
+                                  mode_name(std::get<1>(info.param));
+                         });
+
+}  // namespace
+}  // namespace bc::test
