@@ -8,6 +8,22 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# Reliability builds (docs/reliability.md), each in a folder of its own:
+# -DBLOBCAST_FUZZ=ON (clang): only the parsers and their libFuzzer targets, tests/fuzz/.
+option(BLOBCAST_FUZZ "build the libFuzzer targets of the parsers instead of blobcast (clang)" OFF)
+if(BLOBCAST_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
+# -DBLOBCAST_SANITIZE=ON: everything under AddressSanitizer + UndefinedBehaviorSanitizer.
+option(BLOBCAST_SANITIZE "build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(BLOBCAST_SANITIZE)
+  # -O1 after the build type's -O: quick to compile, fast enough for the host reference renders.
+  add_compile_options(-O1 -g1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(OpenCL REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(ZLIB REQUIRED)
@@ -35,6 +51,7 @@ add_library(blobcast_core STATIC
   host/cl/cl_runtime.cpp
   host/render/frame_setup.cpp
   host/render/renderer.cpp
+  host/render/sph_volumes.cpp
   host/io/image_output.cpp
   host/io/atomic_file.cpp
   host/scene/scene_writer.cpp

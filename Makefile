@@ -1,9 +1,15 @@
 # Quick start: `make render` renders data/default.json; `make test` runs the test suite.
 # Both install missing Debian packages first (scripts/install-deps.sh) and build Release.
+# `make test` also runs a short fuzz of every parser (build-fuzz) and the host-side tests under
+# AddressSanitizer + UndefinedBehaviorSanitizer (build-asan); `make fuzz` fuzzes longer
+# (FUZZ_SECONDS per target). docs/reliability.md.
 BUILD ?= build
+BUILD_ASAN ?= build-asan
+BUILD_FUZZ ?= build-fuzz
 JOBS ?= 2
+FUZZ_SECONDS ?= 120
 
-.PHONY: all deps configure build render test clean
+.PHONY: all deps configure build render test test-main test-fuzz test-asan fuzz-build asan-build fuzz clean
 
 all: build
 
@@ -20,8 +26,31 @@ render: build
 	@mkdir -p out
 	@$(BUILD)/bin/blobcast render data/default.json -o out/default.png -o out/default.exr
 
-test: build
+test: test-main test-fuzz test-asan
+
+test-main: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
+# The parsers' libFuzzer targets (clang): a few seconds of fuzzing each, and the seed corpus
+# and regression inputs replayed.
+fuzz-build: deps
+	@cmake -S . -B $(BUILD_FUZZ) -DBLOBCAST_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++ >/dev/null
+	@cmake --build $(BUILD_FUZZ) -j $(JOBS)
+
+test-fuzz: fuzz-build
+	@cd $(BUILD_FUZZ) && ctest --output-on-failure -j $(JOBS)
+
+# Everything under ASan + UBSan; the tests that need the OpenCL device are left out of the run
+# (tests/CMakeLists.txt, label device), the rest must give no report at all.
+asan-build: deps
+	@cmake -S . -B $(BUILD_ASAN) -DCMAKE_BUILD_TYPE=Debug -DBLOBCAST_SANITIZE=ON >/dev/null
+	@cmake --build $(BUILD_ASAN) -j $(JOBS)
+
+test-asan: asan-build
+	@cd $(BUILD_ASAN) && ctest --output-on-failure -j $(JOBS)
+
+fuzz: fuzz-build
+	@BUILD=$(BUILD) BUILD_FUZZ=$(BUILD_FUZZ) FUZZ_SECONDS=$(FUZZ_SECONDS) JOBS=$(JOBS) bash scripts/fuzz.sh
+
 clean:
-	rm -rf $(BUILD) out
+	rm -rf $(BUILD) $(BUILD_ASAN) $(BUILD_FUZZ) out

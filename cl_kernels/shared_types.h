@@ -21,6 +21,9 @@
 /* Field modes: F = sum K (poster eq. 1) or F = sum K^2 / sum K (eq. 2). */
 #define BC_MODE_SUM 0
 #define BC_MODE_RATIO 1
+/* Scene level only: splashsurf's SPH level set, rendered as BC_MODE_SUM once each particle's
+ * strength is its normalised volume (host/render/sph_volumes.h). */
+#define BC_MODE_SPH 2
 
 /* Root-finding methods. */
 #define BC_METHOD_NEWTON 0

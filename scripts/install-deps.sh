@@ -8,6 +8,9 @@ packages=(
   libopenimageio-dev openimageio-tools
   libglfw3-dev libglm-dev libgl-dev xvfb xauth
   libceres-dev nlohmann-json3-dev libgtest-dev zlib1g-dev
+  # make test's fuzz build (build-fuzz): clang and its libFuzzer/ASan/UBSan runtimes;
+  # the sanitizer build (build-asan) uses gcc's libasan/libubsan (build-essential)
+  clang libclang-rt-14-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -22,6 +22,14 @@ set(TEST_ENV
   "BLOBCAST_CACHE_DIR=${CMAKE_BINARY_DIR}/kernel-cache"
   "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")
 file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/test-output)
+# The sanitizer build (-DBLOBCAST_SANITIZE=ON, build-asan): the first report fails the test,
+# in the test processes and in the blobcast processes they start (docs/reliability.md).
+if(BLOBCAST_SANITIZE)
+  list(APPEND TEST_ENV
+    "ASAN_OPTIONS=halt_on_error=1:abort_on_error=1:detect_leaks=1:detect_stack_use_after_return=0:strict_string_checks=1"
+    "UBSAN_OPTIONS=halt_on_error=1:abort_on_error=1:print_stacktrace=1"
+    "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/sanitizer/lsan.supp:print_suppressions=0")
+endif()
 gtest_discover_tests(blobcast_tests PROPERTIES ENVIRONMENT "${TEST_ENV}" DISCOVERY_TIMEOUT 60)
 
 # blobcast fit (docs/fitting.md): its own executable, linked with Ceres.
@@ -38,3 +46,17 @@ target_compile_definitions(blobcast_fit_tests PRIVATE
   BLOBCAST_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-output")
 add_dependencies(blobcast_fit_tests blobcast)
 gtest_discover_tests(blobcast_fit_tests PROPERTIES ENVIRONMENT "${TEST_ENV}" DISCOVERY_TIMEOUT 60)
+
+# Reliability (docs/reliability.md): the bad-input matrix through the binary, the fuzz
+# regressions and seeds, determinism, OpenCL fault paths, the banded dispatch.
+add_executable(blobcast_reliability_tests
+  bad_input_matrix_test.cpp
+  reliability_test.cpp)
+target_include_directories(blobcast_reliability_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(blobcast_reliability_tests PRIVATE blobcast_fit GTest::gtest_main)
+target_compile_definitions(blobcast_reliability_tests PRIVATE
+  BLOBCAST_BINARY="$<TARGET_FILE:blobcast>"
+  BLOBCAST_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  BLOBCAST_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-output")
+add_dependencies(blobcast_reliability_tests blobcast)
+gtest_discover_tests(blobcast_reliability_tests PROPERTIES ENVIRONMENT "${TEST_ENV}" DISCOVERY_TIMEOUT 60)

@@ -92,6 +92,13 @@ TEST(FitCli, MoreNodesThanInteriorSamples)
                  "exceeds the");
 }
 
+TEST(FitCli, ModeThatCannotBeFitted)
+{
+  std::string p = sphere_obj();
+  expect_failure(run_cli("fit " + p + " -o " + (test_dir() / "x.json").string() + " --nodes 4 --mode sph"), p,
+                 "cannot be fitted");
+}
+
 TEST(FitCli, MissingFile)
 {
   std::string p = (test_dir() / "no_such_mesh.obj").string();

@@ -148,7 +148,10 @@ TEST(FitRecovery, SameSeedSameSceneDifferentSeedDifferentScene)
 {
   std::string path = write_obj(test::capsule(1.0, 0.5, 48, 12, 24), "capsule_seed.obj");
   FitRequest rq = capsule_request(path, 7);
-  rq.fit.max_iterations = 25;
+  rq.fit.max_iterations = 15;
+  rq.sampling.surface_samples = rq.sampling.volume_samples = 1500;
+  rq.metrics.target_samples = 1000;
+  rq.metrics.grid_resolution = 40;
   std::string a = scene_to_json(run_fit(rq, nullptr).scene);
   std::string b = scene_to_json(run_fit(rq, nullptr).scene);
   EXPECT_EQ(a, b);

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 #include <functional>
+#include <memory>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -15,6 +16,7 @@
 #include "io/particle_reader.h"
 #include "render/frame_setup.h"
 #include "render/renderer.h"
+#include "render/sph_volumes.h"
 #include "scene/scene.h"
 #include "fit/fit_command.h"
 
@@ -37,6 +39,8 @@ const char* kRenderUsage =
     "  -o PATH                 output; .png: shaded 8-bit image; .exr: R G B A Z N.X N.Y N.Z\n"
     "                          iterations status evaluations (float). Repeat for several.\n"
     "  --width N, --height N   image size (overrides camera.width/height)\n"
+    "  --kernel K, --mode M    field.kernel (poly6 blob wyvill cubic blinn), field.mode (sum ratio sph)\n"
+    "  --threshold T           field.threshold\n"
     "  --method M              newton | newton+interval | interval (render.method)\n"
     "  --tile N                tile size in pixels (render.tile)\n"
     "  --newton-tolerance X    Newton step tolerance, relative to the median radius\n"
@@ -118,6 +122,15 @@ int cmd_render(Args& args)
     } else if (a == "--method") {
       int v = parse_method_name(args.value(a), "--method");
       overrides.push_back([v](Scene& s) { s.render.method = v; });
+    } else if (a == "--kernel") {
+      int v = parse_kernel_name(args.value(a), "--kernel");
+      overrides.push_back([v](Scene& s) { s.field.kernel = v; });
+    } else if (a == "--mode") {
+      int v = parse_mode_name(args.value(a), "--mode");
+      overrides.push_back([v](Scene& s) { s.field.mode = v; });
+    } else if (a == "--threshold") {
+      double v = args.number(a);
+      overrides.push_back([v](Scene& s) { s.field.threshold = v; });
     } else if (a == "--tile") {
       int v = args.integer(a);
       overrides.push_back([v](Scene& s) { s.render.tile_size = v; });
@@ -178,6 +191,17 @@ int cmd_render(Args& args)
   }
   for (auto& o : overrides) o(scene);
   validate_scene(scene);
+  std::unique_ptr<ClRuntime> runtime;
+  if (!reference) {
+    runtime = std::make_unique<ClRuntime>(device);
+    std::printf("blobcast: device: %s\n", runtime->description().c_str());
+  }
+  if (scene.field.mode == BC_MODE_SPH) {
+    double seconds = 0;
+    scene = resolve_sph_volumes(scene, runtime.get(), &seconds);
+    std::printf("blobcast: sph: normalised volumes of %zu particles in %.4f s (%s)\n", scene.nodes.size(), seconds,
+                runtime ? "device" : "host reference");
+  }
   FrameSetup frame = prepare_frame(scene);
   const RenderParams& p = frame.params;
   std::printf("blobcast: scene %s: %zu nodes, %s/%s, T = %g, %dx%d, tile %d, method %s\n", scene_path.c_str(),
@@ -191,15 +215,13 @@ int cmd_render(Args& args)
     img.stats.binning_seconds = frame.binning_seconds;
     img.stats.tile_entries = frame.bins.node_index.size();
   } else {
-    ClRuntime runtime(device);
-    std::printf("blobcast: device: %s\n", runtime.description().c_str());
-    DeviceRenderer renderer(runtime);
+    DeviceRenderer renderer(*runtime);
     for (int r = 0; r < repeat; ++r) {
       RenderedImage next = renderer.render(frame);
       if (r == 0 || next.stats.kernel_seconds < img.stats.kernel_seconds) img = std::move(next);
       if (r == 0)
         std::printf("blobcast: kernel variant: %s (%s in %.2f s)\n", renderer.build_options().c_str(),
-                    runtime.last_build_was_cached() ? "loaded from cache" : "built", img.stats.build_seconds);
+                    runtime->last_build_was_cached() ? "loaded from cache" : "built", img.stats.build_seconds);
     }
   }
   const RenderStats& s = img.stats;

@@ -18,3 +18,5 @@ static_assert(offsetof(RenderParams, kernel_family) == offsetof(RenderParams, th
 static_assert(offsetof(RenderParams, interval_budget) == offsetof(RenderParams, kernel_family) + 16);
 static_assert(sizeof(RenderParams) == offsetof(RenderParams, interval_budget) + 16);
 static_assert(sizeof(RenderParams) % 16 == 0);
+static_assert(sizeof(bc::cpu32::ParticleGrid) == 32);  // a kernel argument of sph_volumes.cl
+static_assert(offsetof(bc::cpu32::ParticleGrid, nx) == 16);

@@ -9,6 +9,17 @@
 #include "fit/sphere_grid.h"
 
 namespace bc::fit {
+namespace {
+
+double percentile(std::vector<double> v, double fraction)
+{
+  if (v.empty()) return 0;
+  size_t k = std::min(v.size() - 1, static_cast<size_t>(fraction * v.size()));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+
+}  // namespace
 
 IsoSurfacePoints iso_surface_points(const BlobField& field, glm::dvec3 lo, glm::dvec3 hi, double h, int threads)
 {
@@ -100,6 +111,7 @@ FitError measure_fit(const BlobField& field, const MeshBvh& target, glm::dvec3 l
     if (d_fit[i] > err.fit_to_target.max) err.fit_to_target.max = d_fit[i], err.fit_to_target.max_at = iso.points[i];
   }
   err.fit_to_target.samples = d_fit.size();
+  err.fit_to_target.p99 = percentile(d_fit, 0.99);
   if (wsum > 0) {
     err.fit_to_target.rms = std::sqrt(w2 / wsum);
     err.fit_to_target.mean = w1 / wsum;
@@ -139,6 +151,7 @@ FitError measure_fit(const BlobField& field, const MeshBvh& target, glm::dvec3 l
     err.unreached += none[i];
   }
   err.target_to_fit.samples = ts.size();
+  err.target_to_fit.p99 = percentile(d_target, 0.99);
   double angle_sum = 0;
   size_t angles = 0;
   for (double a : angle)

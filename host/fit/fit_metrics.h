@@ -18,6 +18,7 @@ namespace bc::fit {
 
 struct DistanceStats {
   double rms = 0, mean = 0, max = 0;  // x diagonal
+  double p99 = 0;                     // 99th percentile (of the samples, unweighted)
   glm::dvec3 max_at{0};               // the sample point where the maximum occurs
   size_t samples = 0;
 };

@@ -34,6 +34,8 @@ FitOutcome run_fit(const FitRequest& rq, std::ostream* progress)
   if (rq.nodes < 0) fail(rq.target, ": --nodes ", rq.nodes, " must be at least 1");
   if (rq.nodes == 0 && rq.centres_path.empty()) fail(rq.target, ": --nodes 0: at least one node is needed");
   if (!(rq.fit.field.threshold > 0)) fail(rq.target, ": --threshold ", rq.fit.field.threshold, " must be > 0");
+  if (rq.fit.field.mode != BC_MODE_SUM && rq.fit.field.mode != BC_MODE_RATIO)
+    fail(rq.target, ": --mode ", mode_name(rq.fit.field.mode), " cannot be fitted (use sum or ratio)");
 
   // Target.
   TriangleMesh mesh = load_mesh(rq.target);
@@ -132,6 +134,7 @@ std::string fit_report_json(const FitRequest& rq, const FitOutcome& o)
     return json{{"rms_percent", pct(d.rms)},
                 {"mean_percent", pct(d.mean)},
                 {"max_percent", pct(d.max)},
+                {"p99_percent", pct(d.p99)},
                 {"max_at", {d.max_at.x, d.max_at.y, d.max_at.z}},
                 {"samples", d.samples}};
   };

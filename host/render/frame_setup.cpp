@@ -96,6 +96,8 @@ static float4 f4(glm::dvec3 v, double w = 0)
 FrameSetup prepare_frame(const Scene& scene)
 {
   validate_scene(scene);
+  if (scene.field.mode == BC_MODE_SPH)
+    fail(scene.source, ": field.mode sph: the particle volumes must be resolved first (resolve_sph_volumes)");
   FrameSetup fs;
   RenderParams& p = fs.params;
   const Camera& cam = scene.camera;

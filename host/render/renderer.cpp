@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
+#include <cstring>
 #include <numeric>
+#include <sstream>
 #include <thread>
 
 namespace bc {
@@ -23,17 +26,61 @@ struct ClHandle {
 using ClBuffer = ClHandle<cl_mem, clReleaseMemObject>;
 using ClKernel = ClHandle<cl_kernel, clReleaseKernel>;
 
-// data == nullptr: an output buffer.
-void make_buffer(ClRuntime& rt, ClBuffer& buf, size_t bytes, const void* data, const char* what)
+// Creates a device buffer (data == nullptr: an output buffer). Before clCreateBuffer the size
+// is checked against CL_DEVICE_MAX_MEM_ALLOC_SIZE, and `total` (this frame's buffers so far)
+// against CL_DEVICE_GLOBAL_MEM_SIZE, so that a frame too big for the device fails naming the
+// limit and `setting`, what shrinks the buffer. BLOBCAST_FAULT_INJECT is read here and only
+// here (tests, docs/reliability.md): "alloc" makes clCreateBuffer itself fail (it asks for one
+// byte more than CL_DEVICE_MAX_MEM_ALLOC_SIZE); "max-alloc=BYTES", "global-mem=BYTES" lower
+// the limits the checks use; several are separated by commas.
+void make_buffer(ClRuntime& rt, ClBuffer& buf, size_t bytes, const void* data, const char* what, const char* setting,
+                 size_t& total)
 {
-  cl_int err = CL_SUCCESS;
+  cl_ulong max_alloc = 0, global = 0;
+  cl_check(clGetDeviceInfo(rt.device(), CL_DEVICE_MAX_MEM_ALLOC_SIZE, sizeof max_alloc, &max_alloc, nullptr),
+           "clGetDeviceInfo(CL_DEVICE_MAX_MEM_ALLOC_SIZE)");
+  cl_check(clGetDeviceInfo(rt.device(), CL_DEVICE_GLOBAL_MEM_SIZE, sizeof global, &global, nullptr),
+           "clGetDeviceInfo(CL_DEVICE_GLOBAL_MEM_SIZE)");
+  bool inject_alloc = false;
+  if (const char* env = std::getenv("BLOBCAST_FAULT_INJECT")) {
+    std::stringstream list(env);
+    for (std::string f; std::getline(list, f, ',');) {
+      auto limit = [&](const char* key, cl_ulong& value) {
+        size_t n = std::strlen(key);
+        if (f.compare(0, n, key) != 0) return false;
+        char* end = nullptr;
+        unsigned long long v = std::strtoull(f.c_str() + n, &end, 10);
+        if (f.size() == n || *end) fail("BLOBCAST_FAULT_INJECT: '", f, "': expected ", key, "BYTES");
+        value = std::min<cl_ulong>(value, v);
+        return true;
+      };
+      if (f == "alloc") inject_alloc = true;
+      else if (!limit("max-alloc=", max_alloc) && !limit("global-mem=", global) && !f.empty())
+        fail("BLOBCAST_FAULT_INJECT: unknown fault '", f, "' (expected alloc, max-alloc=BYTES or global-mem=BYTES)");
+    }
+  }
   // An empty list still needs a valid buffer argument.
   static const uint32_t dummy[8] = {0, 0, 0, 0, 0, 0, 0, 0};
   if (bytes == 0) {
     bytes = sizeof dummy;
     data = dummy;
   }
+  const std::string& device = rt.device_info().name;
+  if (bytes > max_alloc)
+    fail("OpenCL: ", what, ": ", bytes, " bytes exceed the device's CL_DEVICE_MAX_MEM_ALLOC_SIZE of ", max_alloc,
+         " bytes (", device, "); ", setting);
+  total += bytes;
+  if (total > global)
+    fail("OpenCL: ", what, ": this frame's buffers need ", total, " bytes so far, more than the device's "
+         "CL_DEVICE_GLOBAL_MEM_SIZE of ", global, " bytes (", device, "); ", setting);
+  cl_int err = CL_SUCCESS;
   cl_mem_flags flags = data ? (CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR) : CL_MEM_WRITE_ONLY;
+  if (inject_alloc) {  // a real failing call: more than the device allows in one buffer
+    buf.h = clCreateBuffer(rt.context(), CL_MEM_READ_WRITE, max_alloc + 1, nullptr, &err);
+    if (err == CL_SUCCESS) err = CL_MEM_OBJECT_ALLOCATION_FAILURE;  // a driver that does not check
+    fail("OpenCL: clCreateBuffer for ", what, " (", bytes, " bytes) failed with ", cl_error_name(err), " (", err,
+         ") [BLOBCAST_FAULT_INJECT=alloc asked for ", max_alloc + 1, " bytes]");
+  }
   buf.h = clCreateBuffer(rt.context(), flags, bytes, const_cast<void*>(data), &err);
   if (err != CL_SUCCESS)
     fail("OpenCL: clCreateBuffer for ", what, " (", bytes, " bytes) failed with ", cl_error_name(err), " (", err, ")");
@@ -80,11 +127,18 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs)
   auto t0 = Clock::now();
   size_t pixels = static_cast<size_t>(p.width) * p.height;
   ClBuffer params, nodes, offsets, indices, out;
-  make_buffer(runtime_, params, sizeof(RenderParams), &p, "render parameters");
-  make_buffer(runtime_, nodes, fs.nodes.size() * sizeof(Node), fs.nodes.data(), "nodes");
-  make_buffer(runtime_, offsets, fs.bins.offset.size() * sizeof(uint32_t), fs.bins.offset.data(), "tile offsets");
-  make_buffer(runtime_, indices, fs.bins.node_index.size() * sizeof(uint32_t), fs.bins.node_index.data(), "tile node lists");
-  make_buffer(runtime_, out, pixels * sizeof(PixelResult), nullptr, "pixel results");  // pixels >= 1
+  size_t total = 0;
+  const char* smaller_image = "render a smaller image (camera.width/height in the scene, or --width/--height)";
+  const char* larger_tiles = "use a larger tile (render.tile in the scene, or --tile), fewer or smaller nodes, or a "
+                             "smaller image (--width/--height)";
+  make_buffer(runtime_, params, sizeof(RenderParams), &p, "render parameters", "(a fixed size)", total);
+  make_buffer(runtime_, nodes, fs.nodes.size() * sizeof(Node), fs.nodes.data(), "nodes",
+              "use fewer nodes (the scene's nodes and nodes_file, or the --particles file)", total);
+  make_buffer(runtime_, offsets, fs.bins.offset.size() * sizeof(uint32_t), fs.bins.offset.data(), "tile offsets",
+              "use a larger tile (render.tile in the scene, or --tile) or a smaller image (--width/--height)", total);
+  make_buffer(runtime_, indices, fs.bins.node_index.size() * sizeof(uint32_t), fs.bins.node_index.data(),
+              "tile node lists", larger_tiles, total);
+  make_buffer(runtime_, out, pixels * sizeof(PixelResult), nullptr, "pixel results", smaller_image, total);  // pixels >= 1
   cl_mem args[] = {params.h, nodes.h, offsets.h, indices.h, out.h};
   for (cl_uint a = 0; a < 5; ++a) cl_check(clSetKernelArg(kernel.h, a, sizeof(cl_mem), &args[a]), "clSetKernelArg");
 

@@ -119,6 +119,7 @@ void parse_field(const json& j, const Where& w, FieldSettings& f)
   check_keys(j, w, {"kernel", "mode", "threshold", "sharpness"});
   if (j.contains("kernel")) f.kernel = parse_kernel_name(text_value(j["kernel"], w.at("kernel")), w.file + ": field.kernel");
   if (j.contains("mode")) f.mode = parse_mode_name(text_value(j["mode"], w.at("mode")), w.file + ": field.mode");
+  if (f.mode == BC_MODE_SPH && !j.contains("kernel")) f.kernel = BC_KERNEL_CUBIC;  // SPH's usual kernel
   if (j.contains("threshold")) f.threshold = number(j["threshold"], w.at("threshold"));
   if (j.contains("sharpness")) f.sharpness = number(j["sharpness"], w.at("sharpness"));
 }
@@ -233,7 +234,7 @@ const char* kernel_name(int kernel)
   return "?";
 }
 
-const char* mode_name(int mode) { return mode == BC_MODE_RATIO ? "ratio" : "sum"; }
+const char* mode_name(int mode) { return mode == BC_MODE_RATIO ? "ratio" : mode == BC_MODE_SPH ? "sph" : "sum"; }
 
 const char* method_name(int method)
 {
@@ -257,7 +258,8 @@ int parse_mode_name(const std::string& name, const std::string& where)
 {
   if (name == "sum") return BC_MODE_SUM;
   if (name == "ratio") return BC_MODE_RATIO;
-  fail(where, ": unknown mode '", name, "' (expected sum or ratio)");
+  if (name == "sph") return BC_MODE_SPH;
+  fail(where, ": unknown mode '", name, "' (expected sum, ratio or sph)");
 }
 
 int parse_method_name(const std::string& name, const std::string& where)
@@ -351,8 +353,8 @@ void validate_scene(const Scene& s)
       fail(f, ": nodes[", i, "]: centre is not finite");
     if (!(n.radius > 0) || !std::isfinite(n.radius)) fail(f, ": nodes[", i, "][3]: radius R = ", n.radius, " must be > 0");
     if (!std::isfinite(n.strength)) fail(f, ": nodes[", i, "][4]: strength is not finite");
-    if (s.field.mode == BC_MODE_RATIO && !(n.strength > 0))
-      fail(f, ": nodes[", i, "][4]: strength ", n.strength, " must be > 0 in ratio mode");
+    if (s.field.mode != BC_MODE_SUM && !(n.strength > 0))
+      fail(f, ": nodes[", i, "][4]: strength ", n.strength, " must be > 0 in ", mode_name(s.field.mode), " mode");
   }
 }
 

@@ -1,0 +1,145 @@
+#!/usr/bin/env python3
+"""Writes the committed seed corpus, tests/fuzz/corpus/<target>/: small valid inputs for each
+parser, hand-written here (no copies of external data). Run again after changing it:
+    python3 tests/fuzz/make_seeds.py
+`make fuzz` adds data/*.json and the files the test suite writes (scripts/fuzz.sh)."""
+import gzip
+import os
+import struct
+
+ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "corpus")
+
+POS = [(0.5, -1.25, 2.0), (0.001, 3.5, -7.0), (-2.75, 0.0, 0.125), (100.5, -0.0625, 9.0)]
+RAD = [0.5, 0.25, 1.5, 2.0]
+STR = [1.0, -0.5, 2.25, 0.75]
+VEL = [(1, 2, 3), (-1, 0.5, 0), (0, 0, -9.75), (4, -4, 0.25)]
+
+
+def put(target, name, data):
+    d = os.path.join(ROOT, target)
+    os.makedirs(d, exist_ok=True)
+    with open(os.path.join(d, name), "wb") as f:
+        f.write(data.encode() if isinstance(data, str) else data)
+
+
+# ---- scenes --------------------------------------------------------------------------------
+put("scene", "minimal.json", '{"camera": {"position": [0, 0, 5], "look_at": [0, 0, 0]}, "nodes": [[0, 0, 0, 1]]}')
+put("scene", "full.json", """{
+  "camera": {"position": [0, 0.6, 6.0], "look_at": [0, 0, 0], "up": [0, 1, 0], "fov_y": 38, "width": 64, "height": 48},
+  "field": {"kernel": "blinn", "mode": "ratio", "threshold": 0.35, "sharpness": 3},
+  "nodes": [[-0.85, -0.25, 0.0, 1.45], [0.9, -0.15, 0.2, 1.3, 2], [0.05, 0.75, -0.25, 1.2, 0.9]],
+  "lights": [{"direction": [1, 1, 1], "color": [1, 0.9, 0.8]}, {"direction": [-1, 0, 1]}],
+  "material": {"color": [0.82, 0.42, 0.28], "ambient": [0.1, 0.1, 0.1], "specular": 0.4, "shininess": 64},
+  "background": {"top": [0.3, 0.4, 0.5], "bottom": [0, 0, 0]},
+  "render": {"tile": 8, "method": "interval", "newton_tolerance": 1e-4, "hit_tolerance": 1e-5,
+             "max_iterations": 20, "interval_budget": 1000}
+}""")
+put("scene", "sum_negative.json", '{"camera": {"position": [0, 0, -5], "look_at": [0, 0, 0], "up": [1, 0, 0]},'
+    ' "field": {"kernel": "wyvill", "mode": "sum", "threshold": 0.2},'
+    ' "nodes": [[0, 0, 0, 2], [0.5, 0, 0, 1, -0.5], [1e3, -1e3, 0.5, 1e-3, 1]], "render": {"method": "newton"}}')
+put("scene", "nodes_file.json", '{"camera": {"position": [0, 0, 9], "look_at": [0, 0, 0]}, "nodes": [],'
+    ' "nodes_file": {"path": "lattice.csv", "radius": 0.6, "strength": 0.8}}')
+put("scene", "escapes.json", '{"camera": {"position": [0, 0, 5], "look_at": [0, 0, 0]},\n'
+    ' "field": {"kernel": "po\\u006cy6"}, "nodes": [[0e0, -0.0, 1E-2, 1.5e+0]]}')
+
+# ---- VTK -----------------------------------------------------------------------------------
+def num(v):
+    return repr(float(v))
+
+
+vtk = "# vtk DataFile Version 3.0\nknown particles\nASCII\n\nDATASET UNSTRUCTURED_GRID\nPOINTS 4 float\n"
+vtk += "\n".join(" ".join(num(c) for c in p) for p in POS) + "\n"
+vtk += "CELLS 4 8\n1 0\n1 1\n1 2\n1 3\nCELL_TYPES 4\n1 1 1 1\n\nPOINT_DATA 4\nSCALARS id int 1\nLOOKUP_TABLE default\n0 1 2 3\n"
+vtk += "SCALARS radius float\nLOOKUP_TABLE default\n" + "\n".join(num(r) for r in RAD) + "\n"
+vtk += "FIELD FieldData 2\nstrength 1 4 double\n" + " ".join(num(s) for s in STR) + "\n"
+vtk += "velocity 3 4 float\n" + "\n".join(" ".join(num(c) for c in v) for v in VEL) + "\n"
+vtk += "CELL_DATA 4\nSCALARS radius float 1\nLOOKUP_TABLE default\n-9 -9 -9 -9\n"
+put("particles_vtk", "ascii_grid.vtk", vtk)
+
+b = b"# vtk DataFile Version 4.1\nbinary\nBINARY\nDATASET POLYDATA\nPOINTS 4 double\n"
+b += b"".join(struct.pack(">3d", *p) for p in POS)
+b += b"\nVERTICES 4 8\n" + b"".join(struct.pack(">2i", 1, i) for i in range(4))
+b += b"\nPOINT_DATA 4\nSCALARS flags unsigned_char 1\nLOOKUP_TABLE default\n\n \t\r"
+b += b"\nVECTORS velocity float\n" + b"".join(struct.pack(">3f", *v) for v in VEL)
+b += b"\nMETADATA\nINFORMATION 0\n\nSCALARS strength double 1\nLOOKUP_TABLE default\n" + struct.pack(">4d", *STR)
+b += b"\nFIELD FieldData 1\nradius 1 4 float\n" + struct.pack(">4f", *RAD) + b"\n"
+put("particles_vtk", "binary_polydata.vtk", b)
+
+b = b"# vtk DataFile Version 5.1\nv5\nBINARY\nDATASET UNSTRUCTURED_GRID\nPOINTS 4 float\n"
+b += b"".join(struct.pack(">3f", *p) for p in POS)
+b += b"\nCELLS 5 4\nOFFSETS vtktypeint64\n" + struct.pack(">5q", 0, 1, 2, 3, 4)
+b += b"\nCONNECTIVITY vtktypeint64\n" + struct.pack(">4q", 0, 1, 2, 3)
+b += b"\nCELL_TYPES 4\n" + struct.pack(">4i", 1, 1, 1, 1) + b"\n"
+put("particles_vtk", "binary_v5.vtk", b)
+
+# ---- BGEO (classic V5, big-endian) ------------------------------------------------------------
+def bgeo(attributes):
+    defs = [("id", 1, 1), ("pscale", 0, 1), ("v", 5, 3), ("strength", 0, 1), ("name", 4, 1)] if attributes else []
+    s = b"BgeoV" + struct.pack(">i", 5) + struct.pack(">8i", len(POS), 0, 0, 0, len(defs), 0, 0, 0)
+    for name, typ, size in defs:
+        s += struct.pack(">H", len(name)) + name.encode() + struct.pack(">Hi", size, typ)
+        if typ == 4:
+            s += struct.pack(">i", 2) + struct.pack(">H", 3) + b"abc" + struct.pack(">H", 1) + b"d"
+        else:
+            s += struct.pack(">%di" % size, *([0] * size))
+    for i, p in enumerate(POS):
+        s += struct.pack(">4f", *p, 1.0)
+        if attributes:
+            s += struct.pack(">i", i) + struct.pack(">f", RAD[i]) + struct.pack(">3f", *VEL[i])
+            s += struct.pack(">f", STR[i]) + struct.pack(">i", i % 2)
+    return s + b"\x00\xff"
+
+
+put("particles_bgeo", "raw_attributes.bgeo", bgeo(True))
+put("particles_bgeo", "raw_positions.bgeo", bgeo(False))
+put("particles_bgeo", "gzip_attributes.bgeo", gzip.compress(bgeo(True), mtime=0))
+
+# ---- PLY -------------------------------------------------------------------------------------
+ply = ("ply\nformat ascii 1.0\ncomment known particles\nelement vertex 4\nproperty float x\nproperty float y\n"
+       "property float z\nproperty uchar red\nproperty list uchar int extra\nproperty float radius\n"
+       "property float strength\nproperty float vx\nproperty float vy\nproperty float vz\n"
+       "element face 2\nproperty list uchar int vertex_indices\nend_header\n")
+for i, p in enumerate(POS):
+    ply += " ".join(num(c) for c in p) + " 255 " + ("2 7 8" if i % 2 else "0") + " " + num(RAD[i]) + " " + num(STR[i])
+    ply += " " + " ".join(num(c) for c in VEL[i]) + "\n"
+ply += "3 0 1 2\n3 1 2 3\n"
+put("particles_ply", "ascii.ply", ply)
+for big in (False, True):
+    e = ">" if big else "<"
+    s = ("ply\nformat %s 1.0\nelement material 2\nproperty list uchar short tags\nproperty double shine\n"
+         "element vertex 4\nproperty double x\nproperty double y\nproperty double z\nproperty short pad\n"
+         "property float radius\nelement face 1\nproperty list uchar uint vertex_indices\nend_header\n"
+         % ("binary_big_endian" if big else "binary_little_endian")).encode()
+    for m in range(2):
+        s += struct.pack(e + "B", m + 1) + b"".join(struct.pack(e + "h", k) for k in range(m + 1)) + struct.pack(e + "d", 0.5)
+    for i, p in enumerate(POS):
+        s += struct.pack(e + "3d", *p) + struct.pack(e + "h", -1) + struct.pack(e + "f", RAD[i])
+    s += struct.pack(e + "B", 3) + struct.pack(e + "3I", 0, 1, 2)
+    put("particles_ply", "binary_%s.ply" % ("be" if big else "le"), s)
+
+# ---- XYZ, CSV --------------------------------------------------------------------------------
+put("particles_xyz", "four.xyz", b"".join(struct.pack("<3f", *p) for p in POS))
+csv = "id, Z ,x,y,radius,strength,vx,vy,vz\r\n# a comment\r\n"
+for i, p in enumerate(POS):
+    csv += ",".join([str(i), num(p[2]), num(p[0]), num(p[1]), num(RAD[i]), num(STR[i])] + [num(c) for c in VEL[i]]) + "\r\n"
+put("particles_csv", "columns.csv", csv)
+put("particles_csv", "plain.csv", "x,y,z\n1,2,3\n\n4,5,6\n+7,-8e-1,9.5\n")
+
+# ---- meshes ----------------------------------------------------------------------------------
+CUBE_V = [(x, y, z) for x in (0, 1) for y in (0, 1) for z in (0, 1)]
+CUBE_F = [(1, 2, 4, 3), (5, 7, 8, 6), (1, 5, 6, 2), (3, 4, 8, 7), (1, 3, 7, 5), (2, 6, 8, 4)]
+obj = "# unit cube, quads\no cube\n" + "".join("v %g %g %g\n" % v for v in CUBE_V)
+obj += "vn 0 0 1\nvt 0 0\ns off\n" + "".join("f %d %d %d %d\n" % f for f in CUBE_F)
+put("mesh_obj", "cube.obj", obj)
+put("mesh_obj", "tetra_slashes.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvt 0 0\nvn 1 0 0\n"
+    "f 1/1/1 3/1/1 2/1/1\nf 1//1 2//1 4//1\nf -4/1 -2/1 -1/1\nf 2 3 4\n")
+ply = ("ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty float y\nproperty float z\n"
+       "element face 6\nproperty list uchar int vertex_indices\nend_header\n")
+ply += "".join("%g %g %g\n" % v for v in CUBE_V) + "".join("4 %d %d %d %d\n" % tuple(i - 1 for i in f) for f in CUBE_F)
+put("mesh_ply", "cube_ascii.ply", ply)
+s = (b"ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+     b"element face 4\nproperty list uchar uint vertex_indices\nend_header\n")
+s += b"".join(struct.pack("<3f", *v) for v in [(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1)])
+for f in [(0, 2, 1), (0, 1, 3), (0, 3, 2), (1, 2, 3)]:
+    s += struct.pack("<B3I", 3, *f)
+put("mesh_ply", "tetra_binary.ply", s)
