@@ -11,7 +11,6 @@
 #ifndef BC_RAY_CAPACITY
 #define BC_RAY_CAPACITY 64 /* nodes a ray keeps in private memory; past it, evaluation streams */
 #endif
-#define BC_WINDOW_SHRINKS 12   /* halvings of the ray window before streaming from the tile list */
 #define BC_NEWTON_GUESSES 4    /* Blinn-style initial guesses tried per span cluster */
 #define BC_INTERVAL_STACK 48
 
@@ -28,9 +27,11 @@ typedef struct {
   real hull_out[BC_RAY_CAPACITY];
   real guess[BC_RAY_CAPACITY];    /* Blinn-style initial guess: entry of the node's own iso-sphere */
   int order[BC_RAY_CAPACITY];     /* cache indices sorted by hull entry */
+  uint node[BC_RAY_CAPACITY];     /* the cached nodes' indices, for the normal */
   int count;                      /* entries in the cache */
   int streaming;                  /* 1: the window holds more nodes than the cache */
   vec3r dir;
+  vec3r forward;                  /* the camera's view axis: tile lists are sorted by depth along it */
   BC_GLOBAL const NodeT* nodes;
   BC_GLOBAL const uint* list;     /* the tile's node indices */
   uint list_count;
@@ -342,14 +343,22 @@ BC_FN int newton_solve(BC_CONSTANT const RenderParams* p, RaySet* rs, real t, re
   return 0;
 }
 
-/* Gathers the nodes whose support meets [w0, w1] into the cache; returns how many there
- * are, also beyond the capacity (then the ray set streams from the tile list). */
-BC_FN int ray_gather(RaySet* rs, real w0, real w1, real* hull_begin, real* hull_end)
+/* Gathers the nodes whose support meets [w0, w1] into the cache; returns how many it saw,
+ * more than the capacity when some did not fit. *overflow_begin is the earliest support
+ * entry among those: the cache holds every node that meets [w0, *overflow_begin]. */
+BC_FN int ray_gather(RaySet* rs, real w0, real w1, real* hull_begin, real* hull_end, real* overflow_begin)
 {
   int n = 0;
-  real hb = BC_REAL_MAX, he = -BC_REAL_MAX;
+  real hb = BC_REAL_MAX, he = -BC_REAL_MAX, ob = BC_REAL_MAX;
   for (uint i = 0; i < rs->list_count; ++i) {
     BC_GLOBAL const NodeT* node = &rs->nodes[rs->list[i]];
+    if (n >= BC_RAY_CAPACITY) {
+      /* Tile lists run front to back by the depth where each support begins, and a point
+       * at depth z along the view axis lies at t >= z on the ray: once the cache is full,
+       * a node that begins beyond the overflow point, and every node after it, is not needed. */
+      real key = dot(node_centre(node), rs->forward) - node->centre_radius.w;
+      if (key > 0 && key > ob + BC_REAL(1e-5) * (fabs(ob) + node->centre_radius.w)) break;
+    }
     RayNode r;
     real h;
     if (!ray_node_make(node, rs->dir, &r, &h)) continue;
@@ -371,11 +380,14 @@ BC_FN int ray_gather(RaySet* rs, real w0, real w1, real* hull_begin, real* hull_
       rs->hull_in[n] = hin;
       rs->hull_out[n] = hout;
       rs->guess[n] = guess;
+      rs->node[n] = rs->list[i];
+    } else {
+      ob = fmin(ob, r.b - reach);
     }
     ++n;
   }
+  *overflow_begin = ob;
   rs->count = n < BC_RAY_CAPACITY ? n : BC_RAY_CAPACITY;
-  rs->streaming = n > BC_RAY_CAPACITY;
   *hull_begin = hb;
   *hull_end = he;
   /* insertion sort by hull entry: caches are short, and mostly sorted already */
@@ -472,30 +484,45 @@ BC_FN int solve_window(BC_CONSTANT const RenderParams* p, RaySet* rs, real w0, r
   return BC_SEARCH_NONE;
 }
 
-/* Outward unit normal at x = t·dir: -grad F / |grad F|, evaluated over the tile list. */
-BC_FN vec3r field_normal(BC_CONSTANT const RenderParams* p, BC_GLOBAL const NodeT* nodes,
-                         BC_GLOBAL const uint* list, uint list_count, vec3r dir, real t)
+/* Sums for the gradient of F at x: sum K, sum K^2 and their gradients. */
+typedef struct {
+  real s1, s2;
+  vec3r g1, g2;
+} GradientAccum;
+
+BC_FN void accum_gradient(BC_CONSTANT const RenderParams* p, BC_GLOBAL const NodeT* n, vec3r x, GradientAccum* a)
 {
-  vec3r x = t * dir;
-  vec3r g1 = make_vec3r(0, 0, 0), g2 = make_vec3r(0, 0, 0);
-  real s1 = 0, s2 = 0;
-  for (uint i = 0; i < list_count; ++i) {
-    BC_GLOBAL const NodeT* n = &nodes[list[i]];
-    vec3r d = x - node_centre(n);
-    real q = dot(d, d) * n->strength_hull.w;
-    if (q >= 1) continue;
-    real s = n->strength_hull.x;
-    real k = s * kernel_value(p, q);
-    vec3r gk = (s * kernel_slope(p, q) * 2 * n->strength_hull.w) * d;
-    s1 += k;
-    g1 = g1 + gk;
-    s2 += k * k;
-    g2 = g2 + (2 * k) * gk;
+  vec3r d = x - node_centre(n);
+  real q = dot(d, d) * n->strength_hull.w;
+  if (q >= 1) return;
+  real s = n->strength_hull.x;
+  real k = s * kernel_value(p, q);
+  vec3r gk = (s * kernel_slope(p, q) * 2 * n->strength_hull.w) * d;
+  a->s1 += k;
+  a->g1 = a->g1 + gk;
+  a->s2 += k * k;
+  a->g2 = a->g2 + (2 * k) * gk;
+}
+
+/* Outward unit normal at x = t·dir: -grad F / |grad F|, over the ray's cache when it holds
+ * every node there, else over the tile list. */
+BC_FN vec3r field_normal(BC_CONSTANT const RenderParams* p, const RaySet* rs, real t)
+{
+  vec3r x = t * rs->dir;
+  GradientAccum a;
+  a.s1 = 0;
+  a.s2 = 0;
+  a.g1 = make_vec3r(0, 0, 0);
+  a.g2 = make_vec3r(0, 0, 0);
+  if (!rs->streaming) {
+    for (int i = 0; i < rs->count; ++i) accum_gradient(p, &rs->nodes[rs->node[i]], x, &a);
+  } else {
+    for (uint i = 0; i < rs->list_count; ++i) accum_gradient(p, &rs->nodes[rs->list[i]], x, &a);
   }
-  vec3r grad = g1;
-  if (BC_MODE_OF(p) == BC_MODE_RATIO && s1 > 0) grad = (1 / s1) * (g2 - (s2 / s1) * g1);
+  vec3r grad = a.g1;
+  if (BC_MODE_OF(p) == BC_MODE_RATIO && a.s1 > 0) grad = (1 / a.s1) * (a.g2 - (a.s2 / a.s1) * a.g1);
   real len = sqrt(dot(grad, grad));
-  if (!(len > 0)) return -dir; /* a critical point: face the camera */
+  if (!(len > 0)) return -rs->dir; /* a critical point: face the camera */
   return (-1 / len) * grad;
 }
 
@@ -523,54 +550,56 @@ BC_FN RayResult trace_ray(BC_CONSTANT const RenderParams* p, BC_GLOBAL const Nod
   res.flags = 0;
   RaySet rs;
   rs.dir = dir;
+  rs.forward = make_vec3r(p->forward.x, p->forward.y, p->forward.z);
   rs.nodes = nodes;
   rs.list = list;
   rs.list_count = list_count;
   rs.evaluations = 0;
 
-  real begin, end;
-  int n = ray_gather(&rs, 0, BC_REAL_MAX, &begin, &end);
-  if (n == 0 || begin >= end || end <= 0) return res; /* no hull on this ray */
-  int sign = -1;
-  if (begin <= 0) { /* the camera sits in a hull: is it inside the surface? */
-    real g, dg;
-    field_at(p, &rs, 0, &g, &dg);
-    sign = field_sign(g);
-    begin = 0;
-  }
-  real w0 = begin, len = end - begin, root = 0;
-  /* Windows never shrink below 1/4096 of the ray's span, so every window makes progress. */
-  real min_len = (end - begin) * BC_REAL(1.0 / 4096.0);
-  int whole = n <= BC_RAY_CAPACITY; /* the first gather already covers the whole ray */
-  int r = BC_SEARCH_NONE;
-  while (w0 < end) {
-    real w1 = end;
-    if (!whole) {
-      real hb, he;
-      len = fmax(len, min_len);
-      w1 = fmin(w0 + len, end);
-      n = ray_gather(&rs, w0, w1, &hb, &he);
-      for (int shrink = 0; n > BC_RAY_CAPACITY && len > min_len && shrink < BC_WINDOW_SHRINKS; ++shrink) {
-        len = fmax(BC_REAL(0.5) * len, min_len);
-        w1 = fmin(w0 + len, end);
-        n = ray_gather(&rs, w0, w1, &hb, &he);
+  /* Windows front to back. Each gather caches the nodes that meet the ray from w0 on, up to
+   * the capacity; the window ends where the first node that did not fit begins, so the
+   * cache is complete on it. Where even that node begins at w0 (many nodes at one point),
+   * the rest of the ray streams from the tile list. */
+  real w0 = 0, root = 0;
+  int sign = -1, r = BC_SEARCH_NONE;
+  for (int window = 0;; ++window) {
+    real hb, he, overflow;
+    int n = ray_gather(&rs, w0, BC_REAL_MAX, &hb, &he, &overflow);
+    int more = n > BC_RAY_CAPACITY;
+    rs.streaming = 0;
+    real w1 = more ? overflow : he;
+    if (more && !(w1 > w0)) {
+      rs.streaming = 1;
+      res.flags |= BC_FLAG_STREAMED;
+      w1 = -BC_REAL_MAX; /* clusters are unknown: search to the last hull exit */
+      for (uint i = 0; i < list_count; ++i) {
+        BC_GLOBAL const NodeT* nd = &nodes[list[i]];
+        real b = dot(node_centre(nd), dir), hull = nd->strength_hull.y;
+        vec3r perp = node_centre(nd) - b * dir;
+        real h = dot(perp, perp);
+        if (h < hull * hull) w1 = fmax(w1, b + sqrt(hull * hull - h));
       }
-      if (!(w1 > w0)) n = ray_gather(&rs, w0, w1 = end, &hb, &he); /* rounding left no room */
-      if (rs.streaming) {
-        /* Streaming evaluates the whole tile list whatever the window: take the rest of the ray. */
-        res.flags |= BC_FLAG_STREAMED;
-        w1 = end;
+      more = 0;
+    }
+    if (window == 0) {
+      if (n == 0 || !(he > 0)) break; /* no hull ahead on this ray */
+      if (hb <= 0) { /* the camera sits in a hull: is it inside the surface? */
+        real g, dg;
+        field_at(p, &rs, 0, &g, &dg);
+        sign = field_sign(g);
       }
     }
-    r = solve_window(p, &rs, w0, w1, &sign, &res, &root);
-    if (r != BC_SEARCH_NONE) break;
+    if (w1 > w0) {
+      r = solve_window(p, &rs, w0, w1, &sign, &res, &root);
+      if (r != BC_SEARCH_NONE) break;
+    }
+    if (!more) break;
     w0 = w1;
-    if (n <= BC_RAY_CAPACITY / 4) len *= 2;
   }
   res.evaluations = rs.evaluations;
   if (r == BC_SEARCH_FOUND) {
     res.t = root;
-    res.normal = field_normal(p, nodes, list, list_count, dir, root);
+    res.normal = field_normal(p, &rs, root);
   }
   return res;
 }

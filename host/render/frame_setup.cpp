@@ -51,6 +51,20 @@ bool sphere_pixel_bounds(const RenderParams& p, glm::dvec3 c, double radius, int
   return i0 <= i1 && j0 <= j1;
 }
 
+std::vector<uint32_t> depth_order(const RenderParams& p, const std::vector<cpu64::NodeT>& nodes)
+{
+  std::vector<uint32_t> order(nodes.size());
+  std::vector<double> depth(nodes.size());
+  glm::dvec3 f(p.forward.x, p.forward.y, p.forward.z);
+  for (size_t n = 0; n < nodes.size(); ++n) {
+    order[n] = static_cast<uint32_t>(n);
+    depth[n] = glm::dot(glm::dvec3(nodes[n].centre_radius.x, nodes[n].centre_radius.y, nodes[n].centre_radius.z), f) -
+               nodes[n].centre_radius.w;
+  }
+  std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return depth[a] < depth[b]; });
+  return order;
+}
+
 TileBins bin_nodes(const RenderParams& p, const std::vector<cpu64::NodeT>& nodes)
 {
   TileBins bins;
@@ -78,7 +92,9 @@ TileBins bin_nodes(const RenderParams& p, const std::vector<cpu64::NodeT>& nodes
   bins.offset.assign(count.begin(), count.end());
   bins.node_index.resize(count[tiles]);
   std::vector<uint32_t> cursor(bins.offset.begin(), bins.offset.end() - 1);
-  for (size_t n = 0; n < nodes.size(); ++n) {
+  // Fill front to back: the ray math stops gathering at the first node that begins beyond
+  // what it needs, and the nodes arrive almost sorted for its insertion sort.
+  for (uint32_t n : depth_order(p, nodes)) {
     const int* b = &rect[4 * n];
     if (b[0] > b[1]) continue;
     for (int ty = b[2] / ts; ty <= b[3] / ts; ++ty)

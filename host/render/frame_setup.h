@@ -37,6 +37,10 @@ double solo_radius_fraction(const RenderParams& params, double strength, double 
 bool sphere_pixel_bounds(const RenderParams& params, glm::dvec3 centre, double radius, int& i0, int& i1,
                          int& j0, int& j1);
 
+// Node indices front to back by the depth along the view axis where each support begins:
+// the order every node list handed to the ray math must have (it stops gathering early).
+std::vector<uint32_t> depth_order(const RenderParams& params, const std::vector<cpu64::NodeT>& nodes);
+
 TileBins bin_nodes(const RenderParams& params, const std::vector<cpu64::NodeT>& nodes);
 
 // Build-time defines that pick the scene's kernel variant.

@@ -178,8 +178,9 @@ ReferenceImage render_reference(const FrameSetup& fs, Precision precision, bool 
   size_t pixels = static_cast<size_t>(p.width) * p.height;
   ref.image.pixels.resize(pixels);
   ref.depth.resize(pixels);
-  std::vector<uint32_t> all(fs.nodes.size());
-  std::iota(all.begin(), all.end(), 0u);
+  // Brute force still needs the order the ray math relies on: front to back by the depth
+  // where each support begins.
+  std::vector<uint32_t> all = depth_order(p, fs.nodes64);
 
   auto t0 = Clock::now();
   auto work = [&](int first_row, int step) {
