@@ -95,7 +95,7 @@ def read_obj(path):
 
 def mesh_pipeline(frame, camera, size, cube, tmp):
     import numpy as np
-    pysplashsurf = need("pysplashsurf", "pysplashsurf")
+    need("pysplashsurf", "pysplashsurf")
     need("embreex", "embreex")
     from embreex import rtcore_scene
     from embreex.mesh_construction import TriangleMesh
@@ -103,9 +103,12 @@ def mesh_pipeline(frame, camera, size, cube, tmp):
     # splashsurf takes the smoothing length and cube size in multiples of the particle radius
     args = ["splashsurf", "reconstruct", frame, "-o", obj, "-q", f"--particle-radius={PARTICLE_RADIUS}", "--smoothing-length=2.0",
             f"--cube-size={cube}", f"--surface-threshold={THRESHOLD}", "--mt-particles=on", "--subdomain-grid=on"]
-    t0 = time.perf_counter()
-    pysplashsurf.run_splashsurf(args)
-    t_mesh = time.perf_counter() - t0
+    # splashsurf sets up its logger once per process: run each reconstruction in its own,
+    # timed inside it (without the interpreter's start-up).
+    child = ("import sys, time, pysplashsurf; t = time.perf_counter(); pysplashsurf.run_splashsurf(sys.argv[1:]); "
+             "print('SECONDS', time.perf_counter() - t)")
+    run = subprocess.run([sys.executable, "-c", child] + args, check=True, capture_output=True, text=True)
+    t_mesh = float(re.search(r"SECONDS ([0-9.eE+-]+)", run.stdout).group(1))
     verts, tris = read_obj(obj)
     origins, dirs = camera_rays(camera, size)
     t0 = time.perf_counter()
