@@ -8,6 +8,7 @@ add_executable(blobcast_tests
   scene_parser_test.cpp
   cli_test.cpp
   stress_corpus_test.cpp
+  sph_volumes_test.cpp
   particle_reader_test.cpp)
 target_link_libraries(blobcast_tests PRIVATE blobcast_core GTest::gtest_main)
 target_compile_definitions(blobcast_tests PRIVATE
