@@ -7,6 +7,7 @@
 
 #include "bench/tradeoff.h"
 #include "core/error.h"
+#include "render/sph_volumes.h"
 
 namespace bc {
 namespace {
@@ -53,16 +54,16 @@ int bench_tradeoff(int argc, char** argv, int i)
   }
   if (scenes.empty()) fail("bench tradeoff: no scene given (see blobcast bench --help)");
   if (csv.empty() && plot.empty()) fail("bench tradeoff: give --csv OUT.csv and/or --plot OUT.png");
+  ClRuntime runtime(device);
+  std::printf("bench tradeoff: device: %s\n", runtime.description().c_str());
   std::vector<Scene> loaded;
   for (const std::string& path : scenes) {
     Scene s = load_scene(path);
     if (width) s.camera.width = width;
     if (height) s.camera.height = height;
     validate_scene(s);
-    loaded.push_back(s);
+    loaded.push_back(resolve_sph_volumes(s, &runtime));
   }
-  ClRuntime runtime(device);
-  std::printf("bench tradeoff: device: %s\n", runtime.description().c_str());
   std::vector<TradeoffRow> rows = run_tradeoff(runtime, loaded, default_tradeoff_settings(), repeats, true);
   std::vector<ParetoPoint> points = pareto_points(rows);
   std::printf("bench tradeoff: Pareto front (time summed over %zu scenes):\n", loaded.size());
