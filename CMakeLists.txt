@@ -52,6 +52,7 @@ add_library(blobcast_core STATIC
   host/render/frame_setup.cpp
   host/render/renderer.cpp
   host/render/sph_volumes.cpp
+  host/render/frame_sequence.cpp
   host/io/image_output.cpp
   host/io/atomic_file.cpp
   host/scene/scene_writer.cpp

@@ -7,6 +7,7 @@ add_executable(blobcast_tests
   golden_image_test.cpp
   scene_parser_test.cpp
   cli_test.cpp
+  frame_sequence_test.cpp
   stress_corpus_test.cpp
   sph_volumes_test.cpp
   particle_reader_test.cpp)

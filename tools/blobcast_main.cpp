@@ -1,8 +1,11 @@
 // blobcast: the command-line tool. Subcommands: render, devices.
 // Errors are exceptions inside the library; this main has the one catch.
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <memory>
 #include <iostream>
@@ -10,10 +13,14 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
 #include "bench_command.h"
 #include "cl/cl_runtime.h"
 #include "io/image_output.h"
 #include "io/particle_reader.h"
+#include "render/frame_sequence.h"
 #include "render/frame_setup.h"
 #include "render/renderer.h"
 #include "render/sph_volumes.h"
@@ -54,7 +61,18 @@ const char* kRenderUsage =
     "                          kernel cubic, mode sum, threshold 0.5, the default lights and a camera that\n"
     "                          frames them (their bounding sphere in a 40 degree fov_y, 3/4 view, up +y)\n"
     "  --radius R              node radius R for files without a per-particle radius (required then)\n"
-    "  --strength S            node strength for files without a per-particle strength (default 1)\n";
+    "  --strength S            node strength for files without a per-particle strength (default 1)\n"
+    "sequences (docs/particles.md, \"Sequences\"):\n"
+    "  --frames F              render frames F: N, FIRST-LAST or FIRST-LAST:STEP. --particles (or the\n"
+    "                          scene's nodes_file.path) and every -o hold a printf-style frame number,\n"
+    "                          %04d or %d, e.g. --particles 'in/frame_%04d.vtk' -o 'out/frame_%04d.png'.\n"
+    "                          One device and kernel for all frames; the camera is framed once from the\n"
+    "                          first frame of the range (unless the scene has one). A failed frame is\n"
+    "                          reported and the rest go on; the exit code is 1 if any failed. Frames\n"
+    "                          whose outputs all exist are skipped.\n"
+    "  --force                 render frames whose outputs exist too\n"
+    "  --shard I/N             only the frames whose index in the range is I modulo N (render farms);\n"
+    "                          default: from $SLURM_ARRAY_TASK_ID and $SLURM_ARRAY_TASK_COUNT when set\n";
 
 // Walks argv; each option's value is checked for presence and form.
 class Args {
@@ -97,13 +115,196 @@ int cmd_devices()
   return 0;
 }
 
+// blobcast render --frames: one runtime and kernel for the whole sequence, a fixed camera,
+// per-frame failures reported without stopping the rest (docs/particles.md, "Sequences").
+struct SequenceRequest {
+  std::string scene_path, particles_path, device;
+  std::optional<double> radius, strength;
+  std::vector<std::string> outputs;
+  bool reference = false, force = false;
+  int repeat = 1;
+  std::vector<std::function<void(Scene&)>>* overrides = nullptr;
+  FrameRange range;
+  std::optional<Shard> shard;
+};
+
+int render_sequence(const SequenceRequest& q)
+{
+  namespace fs = std::filesystem;
+  // The input pattern: --particles, or the scene's nodes_file.path.
+  std::string pattern;
+  nlohmann::json scene_doc;
+  bool scene_has_camera = false;
+  if (!q.particles_path.empty()) {
+    pattern = q.particles_path;
+    check_frame_pattern(pattern, "--particles");
+  } else {
+    std::ifstream in(q.scene_path, std::ios::binary);
+    if (!in) fail(q.scene_path, ": cannot open the scene file");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    scene_doc = nlohmann::json::parse(text, nullptr, false);
+    if (scene_doc.is_discarded()) parse_scene(text, q.scene_path);  // throws the parser's message
+    if (!scene_doc.is_object() || !scene_doc.contains("nodes_file") || !scene_doc["nodes_file"].is_object() ||
+        !scene_doc["nodes_file"].contains("path") || !scene_doc["nodes_file"]["path"].is_string())
+      fail(q.scene_path, ": --frames needs nodes_file.path in the scene, with the frame number in it (frame_%04d.vtk)");
+    pattern = scene_doc["nodes_file"]["path"].get<std::string>();
+    check_frame_pattern(pattern, q.scene_path + ": nodes_file.path");
+    scene_has_camera = scene_doc.contains("camera");
+  }
+  for (const std::string& o : q.outputs) {
+    check_frame_pattern(o, "-o");
+    std::string ext = fs::path(o).extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (ext != ".png" && ext != ".exr") fail(o, ": unsupported output format '", ext, "' (use .png or .exr)");
+  }
+  Shard shard = q.shard ? *q.shard : shard_from_slurm().value_or(Shard{});
+  std::vector<int> all = range_frames(q.range);
+  std::vector<int> mine = shard_frames(all, shard);
+
+  auto input_of = [&](int frame) {
+    std::string path = expand_frame_pattern(pattern, frame, "--particles");
+    if (q.particles_path.empty() && fs::path(path).is_relative())
+      path = (fs::path(q.scene_path).parent_path() / path).string();
+    return path;
+  };
+  std::vector<FrameJob> jobs;
+  for (int f : mine) {
+    FrameJob job{f, input_of(f), {}};
+    for (const std::string& o : q.outputs) job.outputs.push_back(expand_frame_pattern(o, f, "-o"));
+    jobs.push_back(job);
+  }
+  std::printf("blobcast: sequence: frames %s of %s (%zu frames)", range_text(q.range).c_str(), pattern.c_str(),
+              all.size());
+  if (shard.count > 1 || !shard.origin.empty())
+    std::printf(", shard %d/%d (%s): %zu frames", shard.index, shard.count, shard.origin.c_str(), mine.size());
+  std::printf("\n");
+  size_t pending = 0;
+  for (const FrameJob& j : jobs) pending += q.force || !frame_complete(j);
+  if (jobs.empty()) {
+    std::printf("blobcast: no frames in this shard\n");
+    return 0;
+  }
+
+  // One frame's scene, before the fixed camera and the overrides.
+  auto frame_scene = [&](int frame) -> Scene {
+    if (!q.particles_path.empty()) {
+      ParticleSet particles = read_particles(input_of(frame));
+      return particle_scene(particles, q.radius, q.strength.value_or(1.0));
+    }
+    nlohmann::json doc = scene_doc;
+    doc["nodes_file"]["path"] = expand_frame_pattern(pattern, frame, "nodes_file.path");
+    return parse_scene(doc.dump(), q.scene_path);
+  };
+
+  std::optional<Camera> camera;
+  std::unique_ptr<ClRuntime> runtime;
+  std::unique_ptr<DeviceRenderer> renderer;
+  if (pending) {
+    // Fail early, not once per frame, on a missing output folder.
+    for (const FrameJob& j : jobs) {
+      if (!q.force && frame_complete(j)) continue;
+      for (const std::string& o : j.outputs) {
+        fs::path dir = fs::path(o).parent_path();
+        if (!dir.empty() && !fs::is_directory(dir)) fail(o, ": output folder '", dir.string(), "' does not exist");
+      }
+      break;
+    }
+    if (!scene_has_camera) {
+      // The first readable frame of the whole range (not of this shard), so all shards agree.
+      std::string first_error;
+      for (int f : all) {
+        try {
+          camera = frame_scene(f).camera;
+        } catch (const std::exception& e) {
+          if (first_error.empty()) first_error = e.what();
+          std::fprintf(stderr, "blobcast: warning: camera: frame %d cannot be read (%s); framing from the next\n", f,
+                       e.what());
+          continue;
+        }
+        std::printf("blobcast: camera framed from frame %d, fixed for the sequence: position [%g, %g, %g], "
+                    "look_at [%g, %g, %g], fov_y %g\n",
+                    f, camera->position.x, camera->position.y, camera->position.z, camera->look_at.x,
+                    camera->look_at.y, camera->look_at.z, camera->fov_y);
+        break;
+      }
+      if (!camera) fail("--frames ", range_text(q.range), ": no frame could be read to frame the camera; the first: ", first_error);
+    }
+    if (!q.reference) {
+      runtime = std::make_unique<ClRuntime>(q.device);
+      renderer = std::make_unique<DeviceRenderer>(*runtime);
+      std::printf("blobcast: device: %s\n", runtime->description().c_str());
+    } else {
+      std::printf("blobcast: device: host reference (C++, double precision, 2 threads)\n");
+    }
+  }
+  std::fflush(stdout);
+
+  bool first_render = true;
+  size_t unresolved_frames = 0;
+  auto render_one = [&](const FrameJob& job) -> std::string {
+    Scene scene = frame_scene(job.frame);
+    if (camera) {
+      Camera c = *camera;
+      c.width = scene.camera.width;
+      c.height = scene.camera.height;
+      scene.camera = c;
+    }
+    for (auto& o : *q.overrides) o(scene);
+    validate_scene(scene);
+    if (scene.field.mode == BC_MODE_SPH) scene = resolve_sph_volumes(scene, runtime.get());
+    FrameSetup frame = prepare_frame(scene);
+    RenderedImage img;
+    if (q.reference) {
+      img = render_reference(frame, Precision::Double, false).image;
+      img.stats.binning_seconds = frame.binning_seconds;
+    } else {
+      for (int r = 0; r < q.repeat; ++r) {
+        RenderedImage next = renderer->render(frame);
+        if (r == 0 || next.stats.kernel_seconds < img.stats.kernel_seconds) img = std::move(next);
+      }
+      if (first_render)
+        std::printf("blobcast: kernel variant: %s (%s in %.2f s)\n", renderer->build_options().c_str(),
+                    runtime->last_build_was_cached() ? "loaded from cache" : "built", img.stats.build_seconds);
+    }
+    first_render = false;
+    const RenderStats& s = img.stats;
+    std::string wrote;
+    for (const std::string& out : job.outputs) {
+      write_image(out, img);
+      wrote += (wrote.empty() ? "" : ", ") + out;
+    }
+    std::printf("blobcast: frame %d: %zu nodes from %s, %dx%d, render %.4f s, %zu hits, %zu unresolved; wrote %s\n",
+                job.frame, scene.nodes.size(), job.input.c_str(), frame.params.width, frame.params.height,
+                s.binning_seconds + s.kernel_seconds, s.hits, s.unresolved, wrote.c_str());
+    if (s.unresolved) ++unresolved_frames;
+    return std::to_string(scene.nodes.size()) + " nodes";
+  };
+
+  SequenceSummary sum = run_sequence(jobs, q.force, render_one, stderr, isatty(fileno(stderr)));
+  std::printf("blobcast: sequence done in %.2f s: %zu rendered, %zu skipped%s, %zu failed (of %zu frames)\n",
+              sum.seconds, sum.rendered, sum.skipped,
+              sum.skipped ? " (their outputs exist; --force renders them again)" : "", sum.failed.size(), jobs.size());
+  std::fflush(stdout);
+  if (unresolved_frames)
+    std::fprintf(stderr, "blobcast: warning: %zu frames have unresolved pixels (status 3 in the EXR)\n",
+                 unresolved_frames);
+  if (sum.failed.empty()) return 0;
+  std::fprintf(stderr, "blobcast: error: %zu of %zu frames failed:", sum.failed.size(), jobs.size());
+  for (const auto& [job, why] : sum.failed) std::fprintf(stderr, " %d", job.frame);
+  std::fprintf(stderr, "\n");
+  for (const auto& [job, why] : sum.failed) std::fprintf(stderr, "  frame %d: %s\n", job.frame, why.c_str());
+  return 1;
+}
+
 int cmd_render(Args& args)
 {
   std::string scene_path, device, particles_path;
   std::optional<double> radius;
   std::optional<double> strength;
   std::vector<std::string> outputs;
-  bool reference = false;
+  bool reference = false, force = false;
+  std::optional<FrameRange> frames;
+  std::optional<Shard> shard;
   int repeat = 1;
   std::vector<std::function<void(Scene&)>> overrides;
   while (!args.done()) {
@@ -153,6 +354,12 @@ int cmd_render(Args& args)
       device = args.value(a);
     } else if (a == "--reference") {
       reference = true;
+    } else if (a == "--frames") {
+      frames = parse_frame_range(args.value(a), a);
+    } else if (a == "--shard") {
+      shard = parse_shard(args.value(a), a);
+    } else if (a == "--force") {
+      force = true;
     } else if (a == "--repeat") {
       repeat = args.integer(a);
       if (repeat < 1 || repeat > 1000) fail("--repeat: ", repeat, " is outside 1..1000");
@@ -171,6 +378,15 @@ int cmd_render(Args& args)
   if (scene_path.empty() && particles_path.empty())
     fail("render: no scene given: give SCENE.json or --particles FILE (see blobcast render --help)");
   if (outputs.empty()) fail("render: no output given: add -o OUT.png or -o OUT.exr");
+  if (frames) {
+    SequenceRequest q{scene_path, particles_path, device, radius, strength, outputs, reference, force, repeat,
+                      &overrides, *frames, shard};
+    return render_sequence(q);
+  }
+  if (shard) fail("render: --shard needs --frames (a sequence to divide)");
+  if (force) fail("render: --force needs --frames (a single render always writes its outputs)");
+  if (has_frame_pattern(particles_path) && !std::filesystem::exists(particles_path))
+    fail("--particles: '", particles_path, "' has a frame number pattern: give --frames FIRST-LAST to render a sequence");
 
   Scene scene;
   if (!particles_path.empty()) {
