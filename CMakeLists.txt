@@ -62,6 +62,7 @@ add_library(blobcast_core STATIC
   host/bench/stress_corpus.cpp
   host/bench/reference_compare.cpp
   host/bench/tradeoff.cpp
+  host/bench/scale_bench.cpp host/bench/povray_peer.cpp
   ${EMBEDDED})
 target_include_directories(blobcast_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/cl_kernels ${GLM_INCLUDE_DIR})
 target_compile_definitions(blobcast_core PUBLIC CL_TARGET_OPENCL_VERSION=120)

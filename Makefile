@@ -40,14 +40,14 @@ fuzz-build: deps
 test-fuzz: fuzz-build
 	@cd $(BUILD_FUZZ) && ctest --output-on-failure -j $(JOBS)
 
-# Everything under ASan + UBSan; the tests that need the OpenCL device are left out of the run
-# (tests/CMakeLists.txt, label device), the rest must give no report at all.
+# Everything under ASan + UBSan, the device tests too; any report fails (docs/reliability.md).
+# ASAN_CTEST_ARGS passes more ctest options, e.g. ASAN_CTEST_ARGS="-E SingleNode".
 asan-build: deps
 	@cmake -S . -B $(BUILD_ASAN) -DCMAKE_BUILD_TYPE=Debug -DBLOBCAST_SANITIZE=ON >/dev/null
 	@cmake --build $(BUILD_ASAN) -j $(JOBS)
 
 test-asan: asan-build
-	@cd $(BUILD_ASAN) && ctest --output-on-failure -j $(JOBS)
+	@cd $(BUILD_ASAN) && ctest --output-on-failure -j $(JOBS) $(ASAN_CTEST_ARGS)
 
 fuzz: fuzz-build
 	@BUILD=$(BUILD) BUILD_FUZZ=$(BUILD_FUZZ) FUZZ_SECONDS=$(FUZZ_SECONDS) JOBS=$(JOBS) bash scripts/fuzz.sh

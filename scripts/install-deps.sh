@@ -11,6 +11,8 @@ packages=(
   # make test's fuzz build (build-fuzz): clang and its libFuzzer/ASan/UBSan runtimes;
   # the sanitizer build (build-asan) uses gcc's libasan/libubsan (build-essential)
   clang libclang-rt-14-dev
+  # `blobcast bench scale`'s peer: POV-Ray's blob primitive (8 s, non-interactive)
+  povray
 )
 missing=()
 for p in "${packages[@]}"; do

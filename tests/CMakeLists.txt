@@ -10,7 +10,8 @@ add_executable(blobcast_tests
   frame_sequence_test.cpp
   stress_corpus_test.cpp
   sph_volumes_test.cpp
-  particle_reader_test.cpp)
+  particle_reader_test.cpp
+  bench_scale_test.cpp)
 target_link_libraries(blobcast_tests PRIVATE blobcast_core GTest::gtest_main)
 target_compile_definitions(blobcast_tests PRIVATE
   BLOBCAST_BINARY="$<TARGET_FILE:blobcast>"

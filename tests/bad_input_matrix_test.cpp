@@ -194,6 +194,11 @@ TEST(BadInputMatrix, SceneJson)
                  {"huge_width.json", scene("[[0, 0, 0, 1]]", R"(, "width": 1000000000)"), {"camera.width", "outside 1..16384"}},
                  {"huge_image.json", scene("[[0, 0, 0, 1]]", R"(, "width": 16384, "height": 16384)"),
                   {"exceeds the limit of 67108864 pixels"}},
+                 // finite in double, but beyond what the device's single precision can square
+                 {"huge_coordinates.json", scene("[[0, 0, 0, 1], [0, 0, -1e30, 1]]"), {"nodes[1]: the node reaches 1e+30 from the camera", "single precision"}},
+                 {"huge_radius.json", scene("[[0, 0, 0, 1e300]]"), {"nodes[0][3]: radius R = 1e+300 is outside"}},
+                 {"tiny_radius.json", scene("[[0, 0, 0, 1], [0, 0, 0, 1e-300]]"), {"nodes[1][3]: radius R = 1e-300 is outside"}},
+                 {"huge_strength.json", scene("[[0, 0, 0, 1, 1e300]]"), {"nodes[0][4]: strength 1e+300 is outside"}},
                  {"huge_integer.json", scene("[[0, 0, 0, 1]]", R"(, "height": 1e300)"), {"camera.height", "expected an integer"}},
                  {"garbage.json", garbage(2000), {"malformed JSON"}},
                  {"invalid_utf8.json", scene("[[0, 0, 0, 1]]", "", ", \"field\": {\"kernel\": \"po\xff\xfely6\"}"),
@@ -282,7 +287,8 @@ TEST(BadInputMatrix, PlyParticles)
                   {"claims 1000000000 rows", "wrong count or truncated"}},
                  {"truncated_binary.ply", ply_header("binary_little_endian", 2) + le_rows.substr(0, 20),
                   {"claims 2 rows", "wrong count or truncated"}},
-                 {"fewer_rows.ply", ply_header("ascii", 3) + "0 0 0 1\n1 1 1 1\n", {"truncated", "fewer rows than its count"}},
+                 {"fewer_rows.ply", ply_header("ascii", 3) + "0.000000 0.000000 0.000000 1.000000\n1.000000 1.000000 1.000000 1.000000\n",
+                  {"line 11", "truncated", "fewer rows than its count"}},
                  {"no_end_header.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n", {"no 'end_header'"}},
                  // little-endian rows in a file that says big-endian: the radius 0.1 reads as -4.3e8
                  {"wrong_endianness.ply", ply_header("binary_big_endian", 2) + le_rows, {"radius -4", "must be finite and > 0"}},
@@ -321,6 +327,7 @@ TEST(BadInputMatrix, Csv)
                  {"nan.csv", "x,y,z\n1,2,3\nnan,2,3\n", {"line 3", "particle 1", "not finite"}},
                  {"inf.csv", "x,y,z\n1,2,inf\n", {"line 2", "particle 0", "not finite"}},
                  {"huge_value.csv", "x,y,z\n1,2,1e400\n", {"line 2", "'1e400' is not a number"}},
+                 {"huge_coordinate.csv", "x,y,z\n1,2,3\n1e30,2,3\n", {"the node reaches", "from the camera, beyond 1e+18"}},
                  {"negative_radius.csv", "x,y,z,radius\n1,2,3,1\n1,2,3,-0.5\n", {"line 3", "radius -0.5"}},
                  {"zero_radius.csv", "x,y,z,radius\n1,2,3,0\n", {"line 2", "radius 0"}},
              });
@@ -341,6 +348,8 @@ TEST(BadInputMatrix, MeshObjAndPly)
                  {"nan_vertex.obj", "v nan 0 0\n" + kCubeObj.substr(8), {"vertex 1 is not finite"}},
                  {"inf_vertex.obj", "v 0 0 0\nv 0 0 inf\n" + kCubeObj.substr(16), {"vertex 2 is not finite"}},
                  {"huge_vertex.obj", "v 0 0 0\nv 0 0 1e999\n" + kCubeObj.substr(16), {"vertex 2 is not finite"}},
+                 {"overflowing.obj", "v 0 0 0\nv 1e200 0 0\nv 0 1e200 0\nv 0 0 1e200\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
+                  {"the mesh is too large for double precision"}},
                  {"non_manifold.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n", {"non-manifold"}},
                  {"open_sheet.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 4\nf 1 4 3\n", {"encloses no volume"}},
                  {"short_face.obj", "v 0 0 0\nv 1 0 0\nf 1 2\n", {":3:", "face needs at least 3 vertices"}},

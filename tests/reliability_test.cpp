@@ -33,12 +33,12 @@ fs::path fresh_dir(const std::string& name)
   return d;
 }
 
-struct Run {
+struct CliOutcome {
   int exit_code;
   std::string output;
 };
 
-Run run_blobcast(const fs::path& dir, const std::string& args, const std::string& env = "")
+CliOutcome run_blobcast(const fs::path& dir, const std::string& args, const std::string& env = "")
 {
   fs::path log = dir / "blobcast.log";
   std::string cmd = env + " " + BLOBCAST_BINARY + " " + args + " > " + log.string() + " 2>&1";
@@ -102,7 +102,7 @@ TEST(Determinism, SameSceneTwiceGivesBitIdenticalExr)
     std::string files[2];
     for (int k = 0; k < 2; ++k) {
       fs::path exr = d / (std::string(scene) + "." + std::to_string(k) + ".exr");
-      Run r = run_blobcast(d, "render " + (kSource / "data" / scene).string() + " --width 96 --height 80 --tile 8 -o " +
+      CliOutcome r = run_blobcast(d, "render " + (kSource / "data" / scene).string() + " --width 96 --height 80 --tile 8 -o " +
                                   exr.string());
       ASSERT_EQ(r.exit_code, 0) << r.output;
       EXPECT_NE(r.output.find("device: "), std::string::npos) << r.output;
@@ -146,7 +146,7 @@ TEST_P(FaultPaths, CleanExitNamingTheCallOrLimit)
   std::string args = f.scene_args;
   for (size_t pos; (pos = args.find("@DIR")) != std::string::npos;) args.replace(pos, 4, d.string());
   fs::path out = d / "out.png";
-  Run r = run_blobcast(d, "render " + args + " -o " + out.string(), f.env);
+  CliOutcome r = run_blobcast(d, "render " + args + " -o " + out.string(), f.env);
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("blobcast: error: "), std::string::npos) << r.output;
   for (const std::string& s : f.expected) EXPECT_NE(r.output.find(s), std::string::npos) << "'" << s << "' not in:\n" << r.output;

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "bench/povray_peer.h"
+#include "bench/scale_bench.h"
 #include "bench/tradeoff.h"
 #include "core/error.h"
 #include "render/sph_volumes.h"
@@ -19,7 +21,29 @@ const char* kBenchUsage =
     "  double-precision interval-certified host reference.\n"
     "  --width N, --height N   render size (default: each scene's own)\n"
     "  --repeats N             frames per setting, the fastest is kept (default 3)\n"
+    "  --device NAME|INDEX     OpenCL device\n"
+    "\n"
+    "usage: blobcast bench scale [options]\n"
+    "  Renders generated scenes of N = 10^2, 10^3, 10^4, 10^5 unit `blob` nodes (T = 0.5, sum),\n"
+    "  a dense jittered block (spacing 0.55 R) and a sparse cloud, tiled and brute force (one tile\n"
+    "  holding every node), and the dense ones with N >= 10^4 through POV-Ray when it is on PATH.\n"
+    "  --max-n N               largest N, a power of ten (default 100000)\n"
+    "  --size N                image side in pixels (default 512)\n"
+    "  --repeats N             frames per render after a warm-up, the fastest is kept (default 3)\n"
+    "  --brute-max N           brute force only up to this N (default 10000)\n"
+    "  --no-povray             skip the POV-Ray peer\n"
+    "  --povray-min N          POV-Ray renders the dense scenes with N >= this (default 10000)\n"
+    "  --povray-dir DIR        POV-Ray's scene and output files (default: a temporary folder)\n"
+    "  --csv OUT.csv           also write every row as CSV\n"
     "  --device NAME|INDEX     OpenCL device\n";
+
+size_t count_arg(const std::string& opt, const std::string& v)
+{
+  char* end = nullptr;
+  unsigned long long x = std::strtoull(v.c_str(), &end, 10);
+  if (v.empty() || v[0] == '-' || *end || x < 1 || x > kMaxNodes) fail(opt, ": '", v, "' is not an integer in 1..", kMaxNodes);
+  return static_cast<size_t>(x);
+}
 
 int integer_arg(const std::string& opt, const std::string& v)
 {
@@ -91,6 +115,58 @@ int bench_tradeoff(int argc, char** argv, int i)
   return 0;
 }
 
+int bench_scale(int argc, char** argv, int i)
+{
+  ScaleOptions opt;
+  std::string csv, device;
+  size_t max_n = 100000;
+  bool povray = true;
+  for (; i < argc; ++i) {
+    std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) fail(a, ": missing value");
+      return argv[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      std::fputs(kBenchUsage, stdout);
+      return 0;
+    } else if (a == "--csv") csv = value();
+    else if (a == "--device") device = value();
+    else if (a == "--max-n") max_n = count_arg(a, value());
+    else if (a == "--brute-max") opt.brute_max = count_arg(a, value());
+    else if (a == "--size") opt.size = integer_arg(a, value());
+    else if (a == "--repeats") opt.repeats = integer_arg(a, value());
+    else if (a == "--povray-dir") opt.povray_dir = value();
+    else if (a == "--povray-min") opt.povray_min = count_arg(a, value());
+    else if (a == "--no-povray") povray = false;
+    else fail("bench scale: unknown option or argument '", a, "' (see blobcast bench --help)");
+  }
+  if (opt.size > kMaxImageSide) fail("--size: ", opt.size, " exceeds ", kMaxImageSide);
+  opt.counts.clear();
+  for (size_t n = 100; n <= max_n; n *= 10) opt.counts.push_back(n);
+  if (opt.counts.empty()) fail("--max-n: ", max_n, " is below the smallest N, 100");
+  ClRuntime runtime(device);
+  std::printf("bench scale: device: %s\n", runtime.description().c_str());
+  if (povray) {
+    opt.povray = find_povray();
+    if (opt.povray.empty())
+      std::printf("bench scale: POV-Ray peer skipped: no `povray` on PATH (Debian: apt-get install povray)\n");
+    else
+      std::printf("bench scale: POV-Ray peer: %s, dense scenes with N >= %zu, +WT2\n", opt.povray.c_str(), opt.povray_min);
+  } else {
+    std::printf("bench scale: POV-Ray peer skipped: --no-povray\n");
+  }
+  std::vector<ScaleRow> rows = run_scale(runtime, opt);
+  std::printf("bench scale: %dx%d, fastest of %d after a warm-up; render = kernel dispatch to results; "
+              "brute and povray ratios against tiled render + binning\n", opt.size, opt.size, opt.repeats);
+  print_scale_table(rows);
+  if (!csv.empty()) {
+    write_scale_csv(csv, rows);
+    std::printf("bench scale: wrote %s\n", csv.c_str());
+  }
+  return 0;
+}
+
 }  // namespace
 
 int run_bench_command(int argc, char** argv, int first)
@@ -101,7 +177,8 @@ int run_bench_command(int argc, char** argv, int first)
   }
   std::string what = argv[first];
   if (what == "tradeoff") return bench_tradeoff(argc, argv, first + 1);
-  fail("bench: unknown benchmark '", what, "' (available: tradeoff)");
+  if (what == "scale") return bench_scale(argc, argv, first + 1);
+  fail("bench: unknown benchmark '", what, "' (available: tradeoff, scale)");
 }
 
 }  // namespace bc

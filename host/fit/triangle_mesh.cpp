@@ -212,6 +212,9 @@ MeshSummary prepare_mesh(TriangleMesh& mesh)
     }
   double d = s.diagonal();
   if (!(d > 0)) fail(f, ": the mesh has no extent");
+  // Finite vertices can still overflow here (coordinates near 1e200; found by fuzzing).
+  if (!std::isfinite(d) || !std::isfinite(s.area) || !std::isfinite(s.volume))
+    fail(f, ": the mesh is too large for double precision (extent ", d, ", area ", s.area, ", volume ", s.volume, ")");
   // An open sheet encloses (almost) nothing: there is no inside to fill with nodes.
   if (std::fabs(s.volume) < 1e-6 * d * d * d)
     fail(f, ": the mesh encloses no volume (", s.volume, "); a fitting target must be a closed (or nearly closed) surface");

@@ -64,6 +64,7 @@ void write_image(const std::string& path, const RenderedImage& img)
     spec.alpha_channel = 3;
     spec.z_channel = 4;
     spec.attribute("compression", "zip");
+    spec.attribute("DateTime", "");  // no time stamp: the same frame gives the same bytes (reproducible)
     floats.resize(n * kExrChannelCount);
     for (size_t k = 0; k < n; ++k) {
       const PixelResult& p = img.pixels[k];

@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <sstream>
 #include <string_view>
 
 #include "core/error.h"
@@ -304,9 +305,13 @@ void BodyReader::read_row(const Element& e, double* scalars, std::vector<std::ve
       }
       double c = tokens_[k++];
       if (!(c >= 0) || c != std::floor(c)) fail_row("list '" + prop.name + "' has an invalid length");
-      if (c > static_cast<double>(tokens_.size() - k))
-        fail_row("list '" + prop.name + "' claims " + std::to_string(static_cast<uint64_t>(c)) +
-                 " items but the row has only " + std::to_string(tokens_.size() - k) + " more values");
+      if (c > static_cast<double>(tokens_.size() - k)) {
+        std::ostringstream claimed;  // c may be far beyond any integer type (found by fuzzing)
+        claimed.precision(17);
+        claimed << c;
+        fail_row("list '" + prop.name + "' claims " + claimed.str() + " items but the row has only " +
+                 std::to_string(tokens_.size() - k) + " more values");
+      }
       size_t n = static_cast<size_t>(c);
       scalars[p] = c;
       if (lists) (*lists)[p].assign(tokens_.begin() + k, tokens_.begin() + k + n);

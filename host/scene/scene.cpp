@@ -338,6 +338,9 @@ void validate_scene(const Scene& s)
   if (glm::length(glm::cross(glm::normalize(forward), c.up)) < 1e-9)
     fail(f, ": camera.up: zero or parallel to the view direction");
   if (!(s.field.threshold > 0)) fail(f, ": field.threshold: ", s.field.threshold, " must be > 0");
+  if (s.field.threshold < kMinNodeRadius || s.field.threshold > kMaxNodeExtent)
+    fail(f, ": field.threshold: ", s.field.threshold, " is outside ", kMinNodeRadius, "..", kMaxNodeExtent,
+         " (the device computes in single precision)");
   if (!(s.field.sharpness > 0)) fail(f, ": field.sharpness: ", s.field.sharpness, " must be > 0");
   const RenderSettings& r = s.render;
   if (r.tile_size < 1 || r.tile_size > 256) fail(f, ": render.tile: ", r.tile_size, " is outside 1..256");
@@ -353,6 +356,16 @@ void validate_scene(const Scene& s)
       fail(f, ": nodes[", i, "]: centre is not finite");
     if (!(n.radius > 0) || !std::isfinite(n.radius)) fail(f, ": nodes[", i, "][3]: radius R = ", n.radius, " must be > 0");
     if (!std::isfinite(n.strength)) fail(f, ": nodes[", i, "][4]: strength is not finite");
+    // Finite in double is not enough: the device computes in float, where squares of these overflow.
+    if (n.radius < kMinNodeRadius || n.radius > kMaxNodeExtent)
+      fail(f, ": nodes[", i, "][3]: radius R = ", n.radius, " is outside ", kMinNodeRadius, "..", kMaxNodeExtent,
+           " (the device computes in single precision)");
+    if (double d = glm::length(n.centre - c.position); !(d + n.radius <= kMaxNodeExtent))
+      fail(f, ": nodes[", i, "]: the node reaches ", d + n.radius, " from the camera, beyond ", kMaxNodeExtent,
+           " (the device computes in single precision; move the camera or the nodes)");
+    if (std::fabs(n.strength) > kMaxNodeExtent)
+      fail(f, ": nodes[", i, "][4]: strength ", n.strength, " is outside -", kMaxNodeExtent, "..", kMaxNodeExtent,
+           " (the device computes in single precision)");
     if (s.field.mode != BC_MODE_SUM && !(n.strength > 0))
       fail(f, ": nodes[", i, "][4]: strength ", n.strength, " must be > 0 in ", mode_name(s.field.mode), " mode");
   }

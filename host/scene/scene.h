@@ -73,6 +73,11 @@ struct Scene {
 inline constexpr int kMaxImageSide = 16384;
 inline constexpr long long kMaxImagePixels = 1LL << 26;
 inline constexpr size_t kMaxNodes = 50'000'000;
+// The device computes in single precision (float: 1e-38..3e38), with squares of distances:
+// radii, thresholds and camera distances (centre distance + radius), |strength|, stay in
+// kMinNodeRadius..kMaxNodeExtent.
+inline constexpr double kMinNodeRadius = 1e-18;
+inline constexpr double kMaxNodeExtent = 1e18;
 
 Scene load_scene(const std::string& path);
 Scene parse_scene(const std::string& text, const std::string& source);

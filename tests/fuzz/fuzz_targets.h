@@ -92,7 +92,8 @@ inline std::string run_one(const Target& target, const std::string& bytes, std::
       if (m.triangles.size() <= 20000) {  // the checks the fit applies next (edge map, volume)
         fit::MeshSummary summary = fit::prepare_mesh(m);
         if (std::string bad = detail::check_mesh(m); !bad.empty()) return bad;
-        if (!(summary.volume > 0)) return "prepare_mesh accepted a mesh without positive volume";
+        if (!(summary.volume > 0 && std::isfinite(summary.volume) && std::isfinite(summary.area)))
+          return "prepare_mesh accepted a mesh without a positive, finite volume and a finite area";
       }
     } else {
       return "unknown fuzz target '" + name + "'";

@@ -132,7 +132,7 @@ obj = "# unit cube, quads\no cube\n" + "".join("v %g %g %g\n" % v for v in CUBE_
 obj += "vn 0 0 1\nvt 0 0\ns off\n" + "".join("f %d %d %d %d\n" % f for f in CUBE_F)
 put("mesh_obj", "cube.obj", obj)
 put("mesh_obj", "tetra_slashes.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvt 0 0\nvn 1 0 0\n"
-    "f 1/1/1 3/1/1 2/1/1\nf 1//1 2//1 4//1\nf -4/1 -2/1 -1/1\nf 2 3 4\n")
+    "f 1/1/1 3/1/1 2/1/1\nf 1//1 2//1 4//1\nf -4/1 -1/1 -2/1\nf 2 3 4\n")
 ply = ("ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty float y\nproperty float z\n"
        "element face 6\nproperty list uchar int vertex_indices\nend_header\n")
 ply += "".join("%g %g %g\n" % v for v in CUBE_V) + "".join("4 %d %d %d %d\n" % tuple(i - 1 for i in f) for f in CUBE_F)
