@@ -182,11 +182,20 @@ FrameSetup prepare_frame(const Scene& scene)
   return fs;
 }
 
-std::map<std::string, std::string> variant_defines(const RenderParams& p)
+std::map<std::string, std::string> variant_defines(const FrameSetup& frame)
 {
+  const RenderParams& p = frame.params;
+  // The ray cache needs no more room than the longest tile list: a small scene gets small
+  // per-ray arrays. Rays behave the same as with the full capacity, which never overflows then.
+  uint32_t longest = 0;
+  for (size_t t = 0; t + 1 < frame.bins.offset.size(); ++t)
+    longest = std::max(longest, frame.bins.offset[t + 1] - frame.bins.offset[t]);
+  int capacity = 4;
+  while (capacity < BC_RAY_CAPACITY && capacity < static_cast<int>(longest)) capacity *= 2;
   return {{"BC_KERNEL", std::to_string(p.kernel_family)},
           {"BC_MODE", std::to_string(p.field_mode)},
-          {"BC_METHOD", std::to_string(p.method)}};
+          {"BC_METHOD", std::to_string(p.method)},
+          {"BC_RAY_CAPACITY", std::to_string(std::min(capacity, BC_RAY_CAPACITY))}};
 }
 
 }  // namespace bc

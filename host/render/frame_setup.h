@@ -43,7 +43,7 @@ std::vector<uint32_t> depth_order(const RenderParams& params, const std::vector<
 
 TileBins bin_nodes(const RenderParams& params, const std::vector<cpu64::NodeT>& nodes);
 
-// Build-time defines that pick the scene's kernel variant.
-std::map<std::string, std::string> variant_defines(const RenderParams& params);
+// Build-time defines that pick the frame's kernel variant (kernel, mode, method, ray cache size).
+std::map<std::string, std::string> variant_defines(const FrameSetup& frame);
 
 }  // namespace bc

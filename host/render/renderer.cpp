@@ -117,7 +117,7 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs)
 {
   const RenderParams& p = fs.params;
   auto t_build = Clock::now();
-  cl_program program = runtime_.program("render_tiles.cl", variant_defines(p));
+  cl_program program = runtime_.program("render_tiles.cl", variant_defines(fs));
   double build_seconds = seconds_since(t_build);
   ClKernel kernel;
   cl_int err = CL_SUCCESS;
