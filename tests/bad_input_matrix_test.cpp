@@ -16,9 +16,13 @@
 
 #include <gtest/gtest.h>
 
+#include "cli_runner.h"
+
 namespace {
 
 namespace fs = std::filesystem;
+using bc::test::CliRun;
+using bc::test::run_blobcast_logged;
 
 enum class Kind { Scene, Particles, Mesh };
 
@@ -121,15 +125,10 @@ struct Outcome {
 
 Outcome run_blobcast(const fs::path& dir, const std::string& args)
 {
-  fs::path log = dir / "blobcast.log";
-  std::string cmd = std::string(BLOBCAST_BINARY) + " " + args + " > " + log.string() + " 2>&1";
   auto t0 = std::chrono::steady_clock::now();
-  int status = std::system(cmd.c_str());
+  CliRun r = run_blobcast_logged(args, dir / "blobcast.log");
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::ifstream in(log);
-  std::stringstream text;
-  text << in.rdbuf();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text.str(), s};
+  return {r.exit_code, r.output, s};
 }
 
 // Reports of AddressSanitizer, LeakSanitizer and UndefinedBehaviorSanitizer (build-asan).

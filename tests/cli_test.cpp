@@ -6,6 +6,7 @@
 
 #include "bench/tradeoff.h"
 #include "io/image_output.h"
+#include "cli_runner.h"
 #include "test_support.h"
 
 namespace bc::test {
@@ -13,23 +14,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int exit_code;
-  std::string output;  // stdout and stderr together
-};
-
 CliRun run_cli(const std::string& args, const std::string& env = "")
 {
-  std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-  for (char& c : name)
-    if (c == '/') c = '_';
-  fs::path log = fs::path(BLOBCAST_TEST_OUTPUT_DIR) / ("cli_" + name + ".log");
-  std::string cmd = env + " " + BLOBCAST_BINARY + " " + args + " > " + log.string() + " 2>&1";
-  int status = std::system(cmd.c_str());
-  std::ifstream in(log);
-  std::stringstream s;
-  s << in.rdbuf();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
+  return run_blobcast_logged(args, test_log(BLOBCAST_TEST_OUTPUT_DIR, "cli_"), env);
 }
 
 fs::path temp_dir(const std::string& name)

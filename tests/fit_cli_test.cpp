@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_runner.h"
 #include "fit_test_meshes.h"
 #include "scene/scene.h"
 
@@ -18,10 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int exit_code;
-  std::string output;  // stdout and stderr together
-};
+using bc::test::CliRun;
 
 fs::path test_dir()
 {
@@ -30,17 +28,7 @@ fs::path test_dir()
   return d;
 }
 
-CliRun run_cli(const std::string& args)
-{
-  std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-  fs::path log = test_dir() / (name + ".log");
-  std::string cmd = std::string(BLOBCAST_BINARY) + " " + args + " > " + log.string() + " 2>&1";
-  int status = std::system(cmd.c_str());
-  std::ifstream in(log);
-  std::stringstream s;
-  s << in.rdbuf();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
-}
+CliRun run_cli(const std::string& args) { return bc::test::run_blobcast_logged(args, bc::test::test_log(test_dir(), "")); }
 
 std::string write_file(const std::string& name, const std::string& text)
 {

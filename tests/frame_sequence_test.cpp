@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "io/image_output.h"
 #include "render/frame_sequence.h"
+#include "cli_runner.h"
 #include "test_support.h"
 
 namespace bc::test {
@@ -19,26 +20,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int exit_code;
-  std::string output;  // stdout and stderr together
-};
-
 // Runs blobcast with the test's SLURM variables only (none leak in from a cluster job).
 CliRun run_cli(const std::string& args, const std::string& env = "")
 {
-  std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-  for (char& c : name)
-    if (c == '/') c = '_';
   static int n = 0;
-  fs::path log = fs::path(BLOBCAST_TEST_OUTPUT_DIR) / ("seq_" + name + "_" + std::to_string(n++) + ".log");
-  std::string cmd = "env -u SLURM_ARRAY_TASK_ID -u SLURM_ARRAY_TASK_COUNT -u SLURM_ARRAY_TASK_MIN -u SLURM_ARRAY_TASK_STEP " +
-                    env + " " + BLOBCAST_BINARY + " " + args + " > " + log.string() + " 2>&1";
-  int status = std::system(cmd.c_str());
-  std::ifstream in(log);
-  std::stringstream s;
-  s << in.rdbuf();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
+  fs::path log = test_log(BLOBCAST_TEST_OUTPUT_DIR, "seq_" + std::to_string(n++) + "_");
+  return run_blobcast_logged(
+      args, log, "env -u SLURM_ARRAY_TASK_ID -u SLURM_ARRAY_TASK_COUNT -u SLURM_ARRAY_TASK_MIN -u SLURM_ARRAY_TASK_STEP " + env);
 }
 
 fs::path temp_dir(const std::string& name)

@@ -16,6 +16,7 @@
 
 #include "core/error.h"
 #include "io/image_output.h"
+#include "cli_runner.h"
 #include "io/particle_reader.h"
 #include "io/ply_file.h"
 #include "scene/camera_framing.h"
@@ -685,20 +686,9 @@ TEST(ParticleScene, NodesFileWithoutCameraRendersOnTheDevice)
   EXPECT_LT(hits, 41u * 41u);
 }
 
-struct CliResult {
-  int exit_code;
-  std::string output;
-};
+using CliResult = CliRun;
 
-CliResult run_blobcast(const fs::path& dir, const std::string& args)
-{
-  fs::path log = dir / "blobcast.log";
-  int status = std::system((std::string(BLOBCAST_BINARY) + " " + args + " > " + log.string() + " 2>&1").c_str());
-  std::ifstream in(log);
-  std::stringstream s;
-  s << in.rdbuf();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
-}
+CliResult run_blobcast(const fs::path& dir, const std::string& args) { return run_blobcast_logged(args, dir / "blobcast.log"); }
 
 TEST(ParticleCli, RenderParticlesWithoutAScene)
 {

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "cli_runner.h"
 #include "fuzz/fuzz_targets.h"
 #include "test_support.h"
 
@@ -33,17 +34,11 @@ fs::path fresh_dir(const std::string& name)
   return d;
 }
 
-struct CliOutcome {
-  int exit_code;
-  std::string output;
-};
+using CliOutcome = CliRun;
 
 CliOutcome run_blobcast(const fs::path& dir, const std::string& args, const std::string& env = "")
 {
-  fs::path log = dir / "blobcast.log";
-  std::string cmd = env + " " + BLOBCAST_BINARY + " " + args + " > " + log.string() + " 2>&1";
-  int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_bytes(log)};
+  return run_blobcast_logged(args, dir / "blobcast.log", env);
 }
 
 // ---- fuzzing: every regression input and every seed, through the same entry as libFuzzer ----

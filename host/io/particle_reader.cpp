@@ -1,4 +1,5 @@
 #include "io/particle_reader.h"
+#include "io/text_tokens.h"
 
 #include <zlib.h>
 
@@ -26,7 +27,8 @@ constexpr uint64_t kMaxFileBytes = 8ull << 30;
 
 // ---- text helpers ----------------------------------------------------------------------
 
-bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f'; }
+using text::is_space;
+using text::parse_number;
 
 std::string lower(std::string_view s)
 {
@@ -51,26 +53,8 @@ std::string_view trim(std::string_view s)
   return s;
 }
 
-std::vector<std::string_view> split_ws(std::string_view line)
-{
-  std::vector<std::string_view> out;
-  size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && is_space(line[i])) ++i;
-    size_t start = i;
-    while (i < line.size() && !is_space(line[i])) ++i;
-    if (i > start) out.push_back(line.substr(start, i - start));
-  }
-  return out;
-}
+inline std::vector<std::string_view> split_ws(std::string_view line) { return text::split_whitespace(line); }
 
-bool parse_number(std::string_view s, double& out)
-{
-  if (!s.empty() && s[0] == '+') s.remove_prefix(1);
-  if (s.empty()) return false;
-  auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
-  return ec == std::errc() && end == s.data() + s.size();
-}
 
 // A short, printable rendering of a token taken from untrusted input, for messages.
 std::string printable(std::string_view s)

@@ -1,4 +1,5 @@
 #include "io/ply_file.h"
+#include "io/text_tokens.h"
 
 #include <charconv>
 #include <cmath>
@@ -11,28 +12,11 @@
 namespace bc::ply {
 namespace {
 
-bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f'; }
+using text::is_space;
+using text::parse_number;
 
-std::vector<std::string_view> split(std::string_view line)
-{
-  std::vector<std::string_view> out;
-  size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && is_space(line[i])) ++i;
-    size_t start = i;
-    while (i < line.size() && !is_space(line[i])) ++i;
-    if (i > start) out.push_back(line.substr(start, i - start));
-  }
-  return out;
-}
+inline std::vector<std::string_view> split(std::string_view line) { return text::split_whitespace(line); }
 
-bool parse_number(std::string_view s, double& out)
-{
-  if (!s.empty() && s[0] == '+') s.remove_prefix(1);
-  if (s.empty()) return false;
-  auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
-  return ec == std::errc() && end == s.data() + s.size();
-}
 
 Type parse_type(std::string_view s)
 {
