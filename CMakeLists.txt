@@ -20,8 +20,10 @@ endif()
 option(BLOBCAST_SANITIZE "build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(BLOBCAST_SANITIZE)
   # -O1 after the build type's -O: quick to compile, fast enough for the host reference renders.
-  add_compile_options(-O1 -g1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  # (gcc's "undefined" leaves out float-cast-overflow, the kind of bug fuzzing found: named here.)
+  add_compile_options(-O1 -g1 -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()
 
 find_package(OpenCL REQUIRED)

@@ -18,7 +18,7 @@ set(BLOBCAST_FUZZ_RUNS 400000 CACHE STRING "most executions per target in the ct
 # A single allocation above this is a finding: small inputs must not make the parsers allocate much.
 set(BLOBCAST_FUZZ_MALLOC_LIMIT_MB 512 CACHE STRING "libFuzzer -malloc_limit_mb")
 
-set(SAN -fsanitize=address,undefined -fno-sanitize-recover=all)
+set(SAN -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all)
 add_library(blobcast_parsers_fuzz STATIC
   ${CMAKE_SOURCE_DIR}/host/scene/scene.cpp
   ${CMAKE_SOURCE_DIR}/host/scene/camera_framing.cpp
@@ -35,9 +35,11 @@ set(CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
 set(REGRESSIONS ${CMAKE_CURRENT_SOURCE_DIR}/regressions)
 set(WORK ${CMAKE_BINARY_DIR}/fuzz)
 set(FUZZ_TARGETS scene particles_vtk particles_bgeo particles_ply particles_xyz particles_csv mesh_obj mesh_ply)
+# One entry object for all targets: the executable's name picks the target.
+add_library(blobcast_fuzz_main OBJECT fuzz_main.cpp)
+target_link_libraries(blobcast_fuzz_main PUBLIC blobcast_parsers_fuzz)
 foreach(T ${FUZZ_TARGETS})
-  add_executable(fuzz_${T} fuzz_main.cpp)
-  target_compile_definitions(fuzz_${T} PRIVATE BLOBCAST_FUZZ_TARGET="${T}")
+  add_executable(fuzz_${T} $<TARGET_OBJECTS:blobcast_fuzz_main>)
   target_link_libraries(fuzz_${T} PRIVATE blobcast_parsers_fuzz)
   target_link_options(fuzz_${T} PRIVATE -fsanitize=fuzzer)
   file(MAKE_DIRECTORY ${WORK}/corpus/${T} ${WORK}/artifacts/${T})
