@@ -53,7 +53,13 @@ add_library(blobcast_core STATIC
   host/cl/cl_runtime.cpp
   host/render/frame_setup.cpp
   host/render/renderer.cpp
+  host/render/device_buffers.cpp
+  host/render/device_binning.cpp
+  host/render/node_colors.cpp
+  host/render/srgb_encoding.cpp
   host/render/sph_volumes.cpp
+  host/render/ambient_grid.cpp
+  host/render/ambient_render.cpp
   host/render/frame_sequence.cpp
   host/io/image_output.cpp
   host/io/atomic_file.cpp
@@ -65,7 +71,10 @@ add_library(blobcast_core STATIC
   host/bench/reference_compare.cpp
   host/bench/tradeoff.cpp
   host/bench/scale_bench.cpp host/bench/povray_peer.cpp
+  host/bench/throughput_bench.cpp host/bench/native_term_loops.cpp
   ${EMBEDDED})
+# The native yardstick of `bench throughput`: built for this machine, as the issue's native loop.
+set_source_files_properties(host/bench/native_term_loops.cpp PROPERTIES COMPILE_OPTIONS "-O3;-march=native")
 target_include_directories(blobcast_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/cl_kernels ${GLM_INCLUDE_DIR})
 target_compile_definitions(blobcast_core PUBLIC CL_TARGET_OPENCL_VERSION=120)
 target_link_libraries(blobcast_core PUBLIC OpenCL::OpenCL nlohmann_json::nlohmann_json PkgConfig::OIIO ZLIB::ZLIB)
@@ -86,8 +95,31 @@ add_library(blobcast_fit STATIC
   host/fit/fit_pipeline.cpp)
 target_link_libraries(blobcast_fit PUBLIC blobcast_core Ceres::ceres)
 
-add_executable(blobcast tools/blobcast_main.cpp tools/bench_command.cpp tools/fit/fit_command.cpp)
-target_link_libraries(blobcast PRIVATE blobcast_core blobcast_fit)
+# Simulations that feed the renderer on the device (docs/simulation.md): the SPH tank, the blend demo.
+add_library(blobcast_sim STATIC
+  host/sim/sph_tank.cpp
+  host/sim/blend_demo.cpp
+  host/sim/particle_frame.cpp)
+target_link_libraries(blobcast_sim PUBLIC blobcast_core)
+
+# blobcast view: the interactive window (GLFW + OpenGL; docs/viewer.md). The camera, input and
+# event-script parts use no OpenGL, so their unit tests need no display.
+find_package(glfw3 3.3 REQUIRED)
+find_package(OpenGL REQUIRED)
+add_library(blobcast_view STATIC
+  host/view/camera_control.cpp
+  host/view/view_controller.cpp
+  host/view/event_script.cpp
+  host/view/overlay_font.cpp
+  host/view/screenshot.cpp
+  host/view/display_path.cpp
+  host/view/view_window.cpp
+  host/view/view_simulations.cpp)
+target_link_libraries(blobcast_view PUBLIC blobcast_core blobcast_sim glfw OpenGL::GL)
+
+add_executable(blobcast tools/blobcast_main.cpp tools/bench_command.cpp tools/fit/fit_command.cpp
+  tools/view_command.cpp tools/sim_command.cpp)
+target_link_libraries(blobcast PRIVATE blobcast_core blobcast_fit blobcast_view blobcast_sim)
 
 include(CTest)
 if(BUILD_TESTING)

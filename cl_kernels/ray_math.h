@@ -92,13 +92,84 @@ BC_FN void accum_point(BC_CONSTANT const RenderParams* p, FieldAccum* a, RayNode
   }
 }
 
+/* k(q) and dk/dq without a branch on q >= 1 (both 0 there): selects only, so a loop of
+ * these over a ray's node cache vectorises (ray_math.h, accum_cache). */
+BC_FN void kernel_value_slope_masked(BC_CONSTANT const RenderParams* p, real q, real* k, real* dk)
+{
+  real inside = q < 1 ? (real)1 : (real)0;
+  real u = fmax(1 - q, (real)0);
+  switch (BC_KERNEL_OF(p)) {
+    case BC_KERNEL_POLY6:
+      *k = u * u * u;
+      *dk = -3 * u * u;
+      return;
+    case BC_KERNEL_BLOB:
+      *k = u * u;
+      *dk = -2 * u;
+      return;
+    case BC_KERNEL_WYVILL:
+      *k = inside * (1 + q * (BC_REAL(-22.0 / 9.0) + q * (BC_REAL(17.0 / 9.0) - BC_REAL(4.0 / 9.0) * q)));
+      *dk = inside * (BC_REAL(-22.0 / 9.0) + q * (BC_REAL(34.0 / 9.0) - BC_REAL(12.0 / 9.0) * q));
+      return;
+    case BC_KERNEL_CUBIC: {
+      real sigma = 2 * sqrt(fmin(q, (real)1));
+      real v = fmax(2 - sigma, (real)0);
+      real near_centre = sigma <= 1 ? (real)1 : (real)0;
+      *k = near_centre * (1 - BC_REAL(1.5) * sigma * sigma + BC_REAL(0.75) * sigma * sigma * sigma) +
+           (1 - near_centre) * BC_REAL(0.25) * v * v * v;
+      *dk = near_centre * (-6 + BC_REAL(4.5) * sigma) +
+            (1 - near_centre) * (BC_REAL(-1.5) * v * v / fmax(sigma, (real)1));
+      return;
+    }
+    default: { /* BC_KERNEL_BLINN */
+      real e = exp(-(real)p->sharpness * fmin(q, (real)1));
+      *k = inside * (e - (real)p->blinn_floor) / (1 - (real)p->blinn_floor);
+      *dk = inside * -(real)p->sharpness * e / (1 - (real)p->blinn_floor);
+      return;
+    }
+  }
+}
+
+/* The cache's sum in BC_LANES independent partial sums: no dependence between lanes and no
+ * branch per node, so the compilers (LLVM in the OpenCL driver, the host's C++) vectorise it. */
+#define BC_LANES 8
+BC_FN void accum_cache(BC_CONSTANT const RenderParams* p, const RaySet* rs, real t, FieldAccum* a)
+{
+  real s1[BC_LANES], d1[BC_LANES], s2[BC_LANES], d2[BC_LANES];
+  for (int l = 0; l < BC_LANES; ++l) s1[l] = d1[l] = s2[l] = d2[l] = 0;
+  int full = rs->count - rs->count % BC_LANES;
+  for (int base = 0; base < full; base += BC_LANES)
+    for (int l = 0; l < BC_LANES; ++l) {
+      RayNode r = rs->rec[base + l];
+      real dt = t - r.b;
+      real q = dt * dt * r.inv_r2 + r.hq;
+      real k, dk;
+      kernel_value_slope_masked(p, q, &k, &dk);
+      k *= r.s;
+      dk *= r.s * 2 * dt * r.inv_r2;
+      s1[l] += k;
+      d1[l] += dk;
+      if (BC_MODE_OF(p) == BC_MODE_RATIO) {
+        s2[l] += k * k;
+        d2[l] += 2 * k * dk;
+      }
+    }
+  for (int l = 0; l < BC_LANES; ++l) {
+    a->s1 += s1[l];
+    a->d1 += d1[l];
+    a->s2 += s2[l];
+    a->d2 += d2[l];
+  }
+  for (int i = full; i < rs->count; ++i) accum_point(p, a, rs->rec[i], t);
+}
+
 /* g = F(t) - T and dg/dt. */
 BC_FN void field_at(BC_CONSTANT const RenderParams* p, RaySet* rs, real t, real* g, real* dg)
 {
   FieldAccum a = {0, 0, 0, 0};
   rs->evaluations++;
   if (!rs->streaming) {
-    for (int i = 0; i < rs->count; ++i) accum_point(p, &a, rs->rec[i], t);
+    accum_cache(p, rs, t, &a);
   } else {
     for (uint i = 0; i < rs->list_count; ++i) {
       RayNode r;
@@ -203,10 +274,55 @@ BC_FN void accum_bound(BC_CONSTANT const RenderParams* p, RayNode r, real ta, re
   }
 }
 
+/* Pass 0 over the cache in BC_LANES independent partial sums, without branches: a node whose
+ * support misses the segment bounds to exactly [0, 0] here (the masked profiles are 0 at
+ * q >= 1), the same sums node_bound's early return gives, so the loop vectorises. */
+BC_FN void bound_cache_values(BC_CONSTANT const RenderParams* p, const RaySet* rs, real ta, real tb, real* acc)
+{
+  real lane[7][BC_LANES];
+  for (int a = 0; a < 7; ++a)
+    for (int l = 0; l < BC_LANES; ++l) lane[a][l] = 0;
+  int full = rs->count - rs->count % BC_LANES;
+  for (int base = 0; base < full; base += BC_LANES)
+    for (int l = 0; l < BC_LANES; ++l) {
+      RayNode r = rs->rec[base + l];
+      real d_near = clamp(r.b, ta, tb) - r.b;
+      real d_far = fmax(fabs(ta - r.b), fabs(tb - r.b));
+      real qmin = d_near * d_near * r.inv_r2 + r.hq;
+      real qmax = d_far * d_far * r.inv_r2 + r.hq;
+      real k_near, k_far, s_near, s_far;
+      kernel_value_slope_masked(p, qmin, &k_near, &s_near);
+      kernel_value_slope_masked(p, qmax, &k_far, &s_far);
+      k_near *= r.s, k_far *= r.s, s_near *= r.s, s_far *= r.s;
+      real klo = fmin(k_near, k_far), khi = fmax(k_near, k_far);
+      Interval slope, dq;
+      slope.lo = fmin(s_near, s_far);
+      slope.hi = fmax(s_near, s_far);
+      dq.lo = 2 * (ta - r.b) * r.inv_r2;
+      dq.hi = 2 * (tb - r.b) * r.inv_r2;
+      Interval d = interval_mul(slope, dq);
+      lane[0][l] += klo;
+      lane[1][l] += khi;
+      lane[2][l] += klo * klo;
+      lane[3][l] += khi * khi;
+      lane[4][l] = fmax(lane[4][l], khi);
+      lane[5][l] += d.lo;
+      lane[6][l] += d.hi;
+    }
+  for (int l = 0; l < BC_LANES; ++l) {
+    for (int a = 0; a < 7; ++a)
+      if (a != 4) acc[a] += lane[a][l];
+    acc[4] = fmax(acc[4], lane[4][l]);
+  }
+  for (int i = full; i < rs->count; ++i) accum_bound(p, rs->rec[i], ta, tb, 0, 0, acc);
+}
+
 BC_FN void bound_pass(BC_CONSTANT const RenderParams* p, RaySet* rs, real ta, real tb, int pass,
                       SegmentBound* f, real* acc)
 {
-  if (!rs->streaming) {
+  if (!rs->streaming && pass == 0) {
+    bound_cache_values(p, rs, ta, tb, acc);
+  } else if (!rs->streaming) {
     for (int i = 0; i < rs->count; ++i) accum_bound(p, rs->rec[i], ta, tb, pass, f, acc);
   } else {
     for (uint i = 0; i < rs->list_count; ++i) {
@@ -606,7 +722,7 @@ BC_FN RayResult trace_ray(BC_CONSTANT const RenderParams* p, BC_GLOBAL const Nod
 
 /* Lambert plus Blinn-Phong under directional lights, two-sided so that a camera inside the
  * surface sees its exit lit; the background is a vertical gradient. */
-BC_FN real4 shade(BC_CONSTANT const RenderParams* p, RayResult res, vec3r dir)
+BC_FN real4 shade_surface(BC_CONSTANT const RenderParams* p, RayResult res, vec3r dir, vec3r base)
 {
   real4 c;
   vec3r up = make_vec3r(p->up.x, p->up.y, p->up.z);
@@ -619,7 +735,6 @@ BC_FN real4 shade(BC_CONSTANT const RenderParams* p, RayResult res, vec3r dir)
     return c;
   }
   vec3r n = dot(res.normal, dir) > 0 ? -res.normal : res.normal;
-  vec3r base = make_vec3r(p->base_color.x, p->base_color.y, p->base_color.z);
   vec3r col = make_vec3r(p->ambient_color.x * base.x, p->ambient_color.y * base.y, p->ambient_color.z * base.z);
   for (int l = 0; l < p->light_count; ++l) {
     vec3r L = make_vec3r(p->light_direction[l].x, p->light_direction[l].y, p->light_direction[l].z);
@@ -636,4 +751,10 @@ BC_FN real4 shade(BC_CONSTANT const RenderParams* p, RayResult res, vec3r dir)
   c.z = col.z;
   c.w = 1;
   return c;
+}
+
+/* With the material's colour (per-node colour: node_color.h, then shade_surface). */
+BC_FN real4 shade(BC_CONSTANT const RenderParams* p, RayResult res, vec3r dir)
+{
+  return shade_surface(p, res, dir, make_vec3r(p->base_color.x, p->base_color.y, p->base_color.z));
 }

@@ -1,16 +1,20 @@
 /* The screen-tiled render pass: one work-item per pixel, each ray searching only the nodes
- * binned to its tile. The variant (BC_KERNEL, BC_MODE, BC_METHOD, BC_RAY_CAPACITY) comes
- * from build-time defines chosen from the scene. */
+ * binned to its tile. The variant (BC_KERNEL, BC_MODE, BC_METHOD, BC_RAY_CAPACITY, and
+ * BC_FEATURE_NODE_COLOR when the scene colours per node) comes from build-time defines chosen
+ * from the scene. Also the 8-bit sRGB packing of the shaded colour for display. */
 #include "device_compat.h"
 #include "shared_types.h"
 typedef Node NodeT;
 #include "field_kernels.h"
 #include "ray_math.h"
+#include "node_color.h"
+#include "color_encoding.h"
 
 __kernel void render_tiles(__constant RenderParams* params,
                            __global const Node* nodes,
                            __global const uint* tile_offsets,
                            __global const uint* tile_nodes,
+                           __global const float4* node_colors, /* one per node; unread without the feature */
                            __global PixelResult* out)
 {
   int i = get_global_id(0), j = get_global_id(1);
@@ -20,11 +24,29 @@ __kernel void render_tiles(__constant RenderParams* params,
   vec3r dir = camera_ray(params, i, j);
   RayResult r = trace_ray(params, nodes, tile_nodes + begin, end - begin, dir);
   PixelResult px;
+#ifdef BC_FEATURE_NODE_COLOR
+  vec3r base = make_vec3r(params->base_color.x, params->base_color.y, params->base_color.z);
+  if (r.status == BC_STATUS_NEWTON || r.status == BC_STATUS_INTERVAL)
+    base = node_color_at(params, nodes, node_colors, tile_nodes + begin, end - begin, r.t * dir, base);
+  px.rgba = shade_surface(params, r, dir, base);
+#else
   px.rgba = shade(params, r, dir);
+#endif
   px.normal_depth = (float4)(r.normal, r.t);
   px.status = (uint)r.status;
   px.newton_iterations = r.iterations;
   px.field_evaluations = r.evaluations;
   px.flags = r.flags;
   out[j * params->width + i] = px;
+}
+
+/* The shaded colour as 8-bit sRGB RGBA, opaque, in pixel order: the bytes of the PNG. */
+__kernel void pack_rgba8(__global const PixelResult* pixels, __global const float* srgb_boundary, uint count,
+                         __global uchar4* rgba8)
+{
+  uint k = get_global_id(0);
+  if (k >= count) return;
+  float4 c = pixels[k].rgba;
+  rgba8[k] = (uchar4)((uchar)srgb8_code(c.x, srgb_boundary), (uchar)srgb8_code(c.y, srgb_boundary),
+                      (uchar)srgb8_code(c.z, srgb_boundary), (uchar)255);
 }

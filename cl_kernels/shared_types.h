@@ -94,4 +94,12 @@ typedef struct {
   uint flags;          /* BC_FLAG_* */
 } PixelResult;
 
+/* The ambient grid of render.k_largest (cl_kernels/ambient_field.h): a uniform grid over the
+ * nodes' supports, camera-relative like the nodes. */
+typedef struct {
+  float4 origin_cell; /* xyz: the grid's lowest corner, w: the cell side h */
+  int nx, ny, nz;     /* cells per axis */
+  int k_largest;      /* K: each cell sums its K largest contributions exactly */
+} AmbientGridInfo;
+
 #endif

@@ -7,6 +7,8 @@ packages=(
   pocl-opencl-icd ocl-icd-opencl-dev opencl-headers clinfo
   libopenimageio-dev openimageio-tools
   libglfw3-dev libglm-dev libgl-dev xvfb xauth
+  # blobcast view: GLFW's native header (GLX interop) needs Xrandr's; Mesa's llvmpipe under Xvfb
+  libxrandr-dev libgl1-mesa-dri
   libceres-dev nlohmann-json3-dev libgtest-dev zlib1g-dev
   # make test's fuzz build (build-fuzz): clang and its libFuzzer/ASan/UBSan runtimes;
   # the sanitizer build (build-asan) uses gcc's libasan/libubsan (build-essential)

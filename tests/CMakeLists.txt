@@ -11,7 +11,13 @@ add_executable(blobcast_tests
   stress_corpus_test.cpp
   sph_volumes_test.cpp
   particle_reader_test.cpp
-  bench_scale_test.cpp)
+  bench_scale_test.cpp
+  bench_throughput_test.cpp
+  masked_profile_test.cpp
+  device_binning_test.cpp
+  render_outputs_test.cpp
+  node_color_test.cpp
+  ambient_field_test.cpp)
 target_link_libraries(blobcast_tests PRIVATE blobcast_core GTest::gtest_main)
 target_compile_definitions(blobcast_tests PRIVATE
   BLOBCAST_BINARY="$<TARGET_FILE:blobcast>"
@@ -50,6 +56,17 @@ target_compile_definitions(blobcast_fit_tests PRIVATE
 add_dependencies(blobcast_fit_tests blobcast)
 gtest_discover_tests(blobcast_fit_tests PROPERTIES ENVIRONMENT "${TEST_ENV}" DISCOVERY_TIMEOUT 60)
 
+# The SPH tank and the blend demo (docs/simulation.md), and `blobcast sim` through the binary.
+add_executable(blobcast_sim_tests sph_sim_test.cpp)
+target_include_directories(blobcast_sim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(blobcast_sim_tests PRIVATE blobcast_sim GTest::gtest_main)
+target_compile_definitions(blobcast_sim_tests PRIVATE
+  BLOBCAST_BINARY="$<TARGET_FILE:blobcast>"
+  BLOBCAST_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  BLOBCAST_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-output")
+add_dependencies(blobcast_sim_tests blobcast)
+gtest_discover_tests(blobcast_sim_tests PROPERTIES ENVIRONMENT "${TEST_ENV}" DISCOVERY_TIMEOUT 60)
+
 # Reliability (docs/reliability.md): the bad-input matrix through the binary, the fuzz
 # regressions and seeds, determinism, OpenCL fault paths, the banded dispatch.
 add_executable(blobcast_reliability_tests
@@ -63,3 +80,18 @@ target_compile_definitions(blobcast_reliability_tests PRIVATE
   BLOBCAST_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-output")
 add_dependencies(blobcast_reliability_tests blobcast)
 gtest_discover_tests(blobcast_reliability_tests PROPERTIES ENVIRONMENT "${TEST_ENV}" DISCOVERY_TIMEOUT 60)
+
+# blobcast view (docs/viewer.md): the camera / input / script parts without a window, and the
+# real binary under xvfb-run with Mesa's llvmpipe. One virtual X server at a time: xvfb-run -a
+# picks a free display number, and two starting together can pick the same one.
+add_executable(blobcast_view_tests
+  camera_control_test.cpp
+  view_test.cpp)
+target_include_directories(blobcast_view_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(blobcast_view_tests PRIVATE blobcast_view GTest::gtest_main)
+target_compile_definitions(blobcast_view_tests PRIVATE
+  BLOBCAST_BINARY="$<TARGET_FILE:blobcast>"
+  BLOBCAST_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  BLOBCAST_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-output")
+add_dependencies(blobcast_view_tests blobcast)
+gtest_discover_tests(blobcast_view_tests PROPERTIES ENVIRONMENT "${TEST_ENV}" RESOURCE_LOCK xvfb DISCOVERY_TIMEOUT 60)

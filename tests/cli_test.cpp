@@ -148,7 +148,7 @@ TEST(Cli, BenchTradeoffWritesCsvAndPlot)
     std::vector<std::string> cells;
     std::stringstream ss(line);
     for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    ASSERT_EQ(cells.size(), 22u) << line;
+    ASSERT_EQ(cells.size(), 27u) << line;  // ... normal_max_deg, then the ambient grid's 5 columns
     if (cells[1] == "newton+interval") certified_wrong += std::stoul(cells[11]);
   }
   EXPECT_EQ(rows, default_tradeoff_settings().size());

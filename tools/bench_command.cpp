@@ -7,6 +7,7 @@
 
 #include "bench/povray_peer.h"
 #include "bench/scale_bench.h"
+#include "bench/throughput_bench.h"
 #include "bench/tradeoff.h"
 #include "core/error.h"
 #include "render/sph_volumes.h"
@@ -22,6 +23,9 @@ const char* kBenchUsage =
     "  --width N, --height N   render size (default: each scene's own)\n"
     "  --repeats N             frames per setting, the fastest is kept (default 3)\n"
     "  --device NAME|INDEX     OpenCL device\n"
+    "  --dense N               add bench scale's dense block of N nodes (SPH-like, 512^2 unless --width)\n"
+    "  --ambient-sweep         only the exact defaults and the K-largest + ambient grid settings\n"
+    "                          (K 4 8 16 32 x render.ambient_resolution 16 32 64)\n"
     "\n"
     "usage: blobcast bench scale [options]\n"
     "  Renders generated scenes of N = 10^2, 10^3, 10^4, 10^5 unit `blob` nodes (T = 0.5, sum),\n"
@@ -35,6 +39,15 @@ const char* kBenchUsage =
     "  --povray-min N          POV-Ray renders the dense scenes with N >= this (default 10000)\n"
     "  --povray-dir DIR        POV-Ray's scene and output files (default: a temporary folder)\n"
     "  --csv OUT.csv           also write every row as CSV\n"
+    "  --device NAME|INDEX     OpenCL device\n"
+    "\n"
+    "usage: blobcast bench throughput [options]\n"
+    "  Node-kernel terms per second: the brute-force loop (every node at every point) and the\n"
+    "  render's hot loop (field_at over a ray's node cache), natively (C++ -O3 -march=native,\n"
+    "  2 threads) and on the OpenCL device, from the same source, with the ratios.\n"
+    "  --block N               nodes per side of the dense block (default 16: 4096 nodes)\n"
+    "  --evaluations N         field evaluations per ray in the hot loop (default 64)\n"
+    "  --repeats N             runs after a warm-up, the fastest is kept (default 5)\n"
     "  --device NAME|INDEX     OpenCL device\n";
 
 size_t count_arg(const std::string& opt, const std::string& v)
@@ -58,6 +71,8 @@ int bench_tradeoff(int argc, char** argv, int i)
   std::vector<std::string> scenes;
   std::string csv, plot, device;
   int width = 0, height = 0, repeats = 3;
+  std::vector<size_t> dense;  // bench scale's dense blocks
+  bool ambient_sweep = false;
   for (; i < argc; ++i) {
     std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -73,10 +88,12 @@ int bench_tradeoff(int argc, char** argv, int i)
     else if (a == "--width") width = integer_arg(a, value());
     else if (a == "--height") height = integer_arg(a, value());
     else if (a == "--repeats") repeats = integer_arg(a, value());
+    else if (a == "--dense") dense.push_back(count_arg(a, value()));
+    else if (a == "--ambient-sweep") ambient_sweep = true;
     else if (!a.empty() && a[0] == '-') fail("bench tradeoff: unknown option '", a, "'");
     else scenes.push_back(a);
   }
-  if (scenes.empty()) fail("bench tradeoff: no scene given (see blobcast bench --help)");
+  if (scenes.empty() && dense.empty()) fail("bench tradeoff: no scene given (see blobcast bench --help)");
   if (csv.empty() && plot.empty()) fail("bench tradeoff: give --csv OUT.csv and/or --plot OUT.png");
   ClRuntime runtime(device);
   std::printf("bench tradeoff: device: %s\n", runtime.description().c_str());
@@ -88,7 +105,14 @@ int bench_tradeoff(int argc, char** argv, int i)
     validate_scene(s);
     loaded.push_back(resolve_sph_volumes(s, &runtime));
   }
-  std::vector<TradeoffRow> rows = run_tradeoff(runtime, loaded, default_tradeoff_settings(), repeats, true);
+  for (size_t n : dense) {
+    Scene s = scale_scene(ScaleLayout::Dense, n, width ? width : 512);
+    if (height) s.camera.height = height;
+    validate_scene(s);
+    loaded.push_back(s);
+  }
+  std::vector<TradeoffRow> rows = run_tradeoff(
+      runtime, loaded, ambient_sweep ? ambient_sweep_settings() : default_tradeoff_settings(), repeats, true);
   std::vector<ParetoPoint> points = pareto_points(rows);
   std::printf("bench tradeoff: Pareto front (time summed over %zu scenes):\n", loaded.size());
   const ParetoPoint* newton = nullptr;
@@ -96,7 +120,7 @@ int bench_tradeoff(int argc, char** argv, int i)
   for (const ParetoPoint& p : points) {
     if (p.on_front) std::printf("  %-55s %8.2f ms  wrong %6.0f  geom p99 %.2e\n", p.setting.label().c_str(), p.ms, p.wrong, p.geometric_p99);
     bool defaults = p.setting.newton_tolerance == 1e-4 && p.setting.max_iterations == 16 && p.setting.tile == 16 &&
-                    p.setting.hit_tolerance == 1e-5;
+                    p.setting.hit_tolerance == 1e-5 && p.setting.k_largest == 0;
     if (defaults && p.setting.method == BC_METHOD_NEWTON) newton = &p;
     if (defaults && p.setting.method == BC_METHOD_NEWTON_INTERVAL) certified = &p;
   }
@@ -104,6 +128,7 @@ int bench_tradeoff(int argc, char** argv, int i)
     std::printf("bench tradeoff: cost of certainty (defaults): newton+interval / newton = %.3f (%.2f / %.2f ms), "
                 "wrong pixels %.0f -> %.0f\n",
                 certified->ms / newton->ms, certified->ms, newton->ms, newton->wrong, certified->wrong);
+  print_ambient_tradeoff(rows);
   if (!csv.empty()) {
     write_tradeoff_csv(csv, rows);
     std::printf("bench tradeoff: wrote %s\n", csv.c_str());
@@ -167,6 +192,32 @@ int bench_scale(int argc, char** argv, int i)
   return 0;
 }
 
+int bench_throughput(int argc, char** argv, int i)
+{
+  ThroughputWorkload w;
+  std::string device;
+  for (; i < argc; ++i) {
+    std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) fail(a, ": missing value");
+      return argv[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      std::fputs(kBenchUsage, stdout);
+      return 0;
+    } else if (a == "--device") device = value();
+    else if (a == "--block") w.block_side = integer_arg(a, value());
+    else if (a == "--evaluations") w.evaluations = static_cast<uint32_t>(integer_arg(a, value()));
+    else if (a == "--repeats") w.repeats = integer_arg(a, value());
+    else fail("bench throughput: unknown option or argument '", a, "' (see blobcast bench --help)");
+  }
+  if (w.block_side < 2 || w.block_side > 200) fail("--block: ", w.block_side, " is not in 2..200");
+  ClRuntime runtime(device);
+  std::printf("bench throughput: device: %s\n", runtime.description().c_str());
+  print_throughput_table(run_throughput(runtime, w, true));
+  return 0;
+}
+
 }  // namespace
 
 int run_bench_command(int argc, char** argv, int first)
@@ -178,7 +229,8 @@ int run_bench_command(int argc, char** argv, int first)
   std::string what = argv[first];
   if (what == "tradeoff") return bench_tradeoff(argc, argv, first + 1);
   if (what == "scale") return bench_scale(argc, argv, first + 1);
-  fail("bench: unknown benchmark '", what, "' (available: tradeoff, scale)");
+  if (what == "throughput") return bench_throughput(argc, argv, first + 1);
+  fail("bench: unknown benchmark '", what, "' (available: tradeoff, scale, throughput)");
 }
 
 }  // namespace bc

@@ -2,6 +2,8 @@
 // Errors are exceptions inside the library; this main has the one catch.
 #include <cctype>
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -21,11 +23,14 @@
 #include "io/image_output.h"
 #include "io/particle_reader.h"
 #include "render/frame_sequence.h"
+#include "render/ambient_render.h"
 #include "render/frame_setup.h"
 #include "render/renderer.h"
 #include "render/sph_volumes.h"
 #include "scene/scene.h"
 #include "fit/fit_command.h"
+#include "view_command.h"
+#include "sim_command.h"
 
 namespace {
 
@@ -38,6 +43,8 @@ const char* kUsage =
     "  fit TARGET.obj -o SCENE.json --nodes N [...] fit nodes to a mesh (blobcast fit --help)\n"
     "  devices                                      list OpenCL platforms and devices\n"
     "  bench tradeoff SCENE... --csv F --plot F     the speed-accuracy sweep (blobcast bench --help)\n"
+    "  view SCENE.json | PARTICLES [...]            interactive window (blobcast view --help)\n"
+    "  sim tank|blend --steps N --out DIR [...]     SPH tank / three-node blend frames (blobcast sim --help)\n"
     "  help                                         this text\n";
 
 const char* kRenderUsage =
@@ -53,9 +60,17 @@ const char* kRenderUsage =
     "  --newton-tolerance X    Newton step tolerance, relative to the median radius\n"
     "  --max-iterations N      Newton iteration budget per initial guess\n"
     "  --interval-budget N     interval-bound evaluations per ray before 'unresolved'\n"
+    "  --k-largest K           sum the K largest terms per grid cell exactly, the rest from an ambient\n"
+    "                          grid (the poster's approximation; render.k_largest, 0 = exact, sum/sph)\n"
+    "  --ambient-resolution R  the ambient grid's cells along its longest axis (render.ambient_resolution)\n"
     "  --device NAME|INDEX     OpenCL device (also $BLOBCAST_DEVICE; default: a GPU, else the first)\n"
     "  --reference             render with the host reference (C++, double) instead of OpenCL\n"
     "  --repeat N              render N times and report the fastest (timing)\n"
+    "  --binning B             device (default): tile lists built on the device; host: the reference\n"
+    "                          binning on the CPU (the same lists)\n"
+    "  --color-by velocity     colour each particle by its speed (material.color_by; the file needs\n"
+    "                          per-particle velocity), blended by the field at the surface\n"
+    "  --color-range LO,HI     the speeds the colormap spans (material.color_range; default min,max)\n"
     "particles without a scene file (docs/particles.md):\n"
     "  --particles FILE        render the particles of FILE (.vtk .bgeo .ply .xyz .csv) as nodes, with\n"
     "                          kernel cubic, mode sum, threshold 0.5, the default lights and a camera that\n"
@@ -126,6 +141,7 @@ struct SequenceRequest {
   std::vector<std::function<void(Scene&)>>* overrides = nullptr;
   FrameRange range;
   std::optional<Shard> shard;
+  Binning binning = Binning::Device;
 };
 
 int render_sequence(const SequenceRequest& q)
@@ -252,10 +268,10 @@ int render_sequence(const SequenceRequest& q)
     for (auto& o : *q.overrides) o(scene);
     validate_scene(scene);
     if (scene.field.mode == BC_MODE_SPH) scene = resolve_sph_volumes(scene, runtime.get());
-    FrameSetup frame = prepare_frame(scene);
+    FrameSetup frame = prepare_frame(scene, q.reference ? Binning::Host : q.binning);
     RenderedImage img;
     if (q.reference) {
-      img = render_reference(frame, Precision::Double, false).image;
+      img = render_host_reference(frame);
       img.stats.binning_seconds = frame.binning_seconds;
     } else {
       for (int r = 0; r < q.repeat; ++r) {
@@ -306,6 +322,7 @@ int cmd_render(Args& args)
   std::optional<FrameRange> frames;
   std::optional<Shard> shard;
   int repeat = 1;
+  Binning binning = Binning::Device;  // --binning
   std::vector<std::function<void(Scene&)>> overrides;
   while (!args.done()) {
     std::string a = args.next();
@@ -344,6 +361,12 @@ int cmd_render(Args& args)
     } else if (a == "--interval-budget") {
       int v = args.integer(a);
       overrides.push_back([v](Scene& s) { s.render.interval_budget = v; });
+    } else if (a == "--k-largest") {
+      int v = args.integer(a);
+      overrides.push_back([v](Scene& s) { s.render.k_largest = v; });
+    } else if (a == "--ambient-resolution") {
+      int v = args.integer(a);
+      overrides.push_back([v](Scene& s) { s.render.ambient_resolution = v; });
     } else if (a == "--particles") {
       particles_path = args.value(a);
     } else if (a == "--radius") {
@@ -360,6 +383,23 @@ int cmd_render(Args& args)
       shard = parse_shard(args.value(a), a);
     } else if (a == "--force") {
       force = true;
+    } else if (a == "--binning") {
+      binning = parse_binning_name(args.value(a), a);
+    } else if (a == "--color-by") {
+      std::string v = args.value(a);
+      if (v != "velocity") fail("--color-by: '", v, "' is not a colouring (expected velocity)");
+      overrides.push_back([v](Scene& s) { s.material.color_by = v; });
+    } else if (a == "--color-range") {
+      std::string v = args.value(a);
+      size_t comma = v.find(',');
+      char* end = nullptr;
+      double lo = comma == std::string::npos ? 0 : std::strtod(v.c_str(), &end);
+      bool ok = comma != std::string::npos && end == v.c_str() + comma;
+      double hi = ok ? std::strtod(v.c_str() + comma + 1, &end) : 0;
+      ok = ok && comma + 1 < v.size() && *end == '\0' && std::isfinite(lo) && std::isfinite(hi);
+      if (!ok) fail("--color-range: '", v, "': expected LO,HI (two numbers)");
+      if (!(hi > lo)) fail("--color-range: HI ", hi, " must be greater than LO ", lo);
+      overrides.push_back([lo, hi](Scene& s) { s.material.color_range = std::make_pair(lo, hi); });
     } else if (a == "--repeat") {
       repeat = args.integer(a);
       if (repeat < 1 || repeat > 1000) fail("--repeat: ", repeat, " is outside 1..1000");
@@ -381,6 +421,7 @@ int cmd_render(Args& args)
   if (frames) {
     SequenceRequest q{scene_path, particles_path, device, radius, strength, outputs, reference, force, repeat,
                       &overrides, *frames, shard};
+    q.binning = binning;
     return render_sequence(q);
   }
   if (shard) fail("render: --shard needs --frames (a sequence to divide)");
@@ -418,7 +459,7 @@ int cmd_render(Args& args)
     std::printf("blobcast: sph: normalised volumes of %zu particles in %.4f s (%s)\n", scene.nodes.size(), seconds,
                 runtime ? "device" : "host reference");
   }
-  FrameSetup frame = prepare_frame(scene);
+  FrameSetup frame = prepare_frame(scene, reference ? Binning::Host : binning);
   const RenderParams& p = frame.params;
   std::printf("blobcast: scene %s: %zu nodes, %s/%s, T = %g, %dx%d, tile %d, method %s\n", scene_path.c_str(),
               scene.nodes.size(), kernel_name(p.kernel_family), mode_name(p.field_mode), scene.field.threshold,
@@ -427,7 +468,7 @@ int cmd_render(Args& args)
   RenderedImage img;
   if (reference) {
     std::printf("blobcast: device: host reference (C++, double precision, 2 threads)\n");
-    img = render_reference(frame, Precision::Double, false).image;
+    img = render_host_reference(frame);
     img.stats.binning_seconds = frame.binning_seconds;
     img.stats.tile_entries = frame.bins.node_index.size();
   } else {
@@ -441,7 +482,10 @@ int cmd_render(Args& args)
     }
   }
   const RenderStats& s = img.stats;
-  double seconds = s.binning_seconds + s.kernel_seconds;
+  if (!s.ambient_summary.empty()) std::printf("blobcast: %s\n", s.ambient_summary.c_str());
+  std::printf("blobcast: binning: %s, %.3f ms (%zu tile entries, longest list %u)\n",
+              s.device_binning ? "device" : "host", s.binning_seconds * 1e3, s.tile_entries, s.longest_list);
+  double seconds = s.binning_seconds + s.ambient_build_seconds + s.kernel_seconds;
   std::printf("blobcast: rendered in %.4f s (binning %.4f s, %zu tile entries; render %.4f s%s): %.2f Mrays/s\n",
               seconds, s.binning_seconds, s.tile_entries, s.kernel_seconds, repeat > 1 ? ", fastest" : "",
               s.rays / seconds * 1e-6);
@@ -473,6 +517,8 @@ int main(int argc, char** argv)
     if (cmd == "devices") return cmd_devices();
     if (cmd == "bench") return run_bench_command(argc, argv, 2);
     if (cmd == "fit") return run_fit_command(std::vector<std::string>(argv + 2, argv + argc));
+    if (cmd == "view") return run_view_command(std::vector<std::string>(argv + 2, argv + argc));
+    if (cmd == "sim") return run_sim_command(std::vector<std::string>(argv + 2, argv + argc));
     if (cmd == "help" || cmd == "--help" || cmd == "-h") {
       std::fputs(kUsage, stdout);
       return 0;

@@ -14,6 +14,7 @@
 #include "bench/povray_peer.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "render/device_binning.h"
 #include "render/frame_setup.h"
 #include "render/renderer.h"
 #include "scene/camera_framing.h"
@@ -56,9 +57,25 @@ size_t mask_diff(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b)
 
 struct Timed {
   RenderedImage best;
-  double binning_seconds = 0;
+  double binning_seconds = 0, device_binning_seconds = 0;
   size_t tile_entries = 0, device_bytes = 0;
 };
+
+// The frame's lists built on the device instead: fastest of `repeats` after a warm-up.
+double time_device_binning(ClRuntime& rt, const FrameSetup& frame, int repeats)
+{
+  size_t bytes = 0;
+  ClBuffer params, nodes;
+  make_buffer(rt, params, sizeof(RenderParams), &frame.params, "render parameters", "(a fixed size)", bytes);
+  make_buffer(rt, nodes, frame.nodes.size() * sizeof(Node), frame.nodes.data(), "nodes", "use a smaller N", bytes);
+  double best = 0;
+  for (int r = 0; r <= repeats; ++r) {
+    size_t b = bytes;
+    double s = bin_on_device(rt, frame.params, params.h, nodes.h, static_cast<uint32_t>(frame.nodes.size()), b).seconds;
+    if (r == 1 || (r > 1 && s < best)) best = s;  // r == 0: the warm-up
+  }
+  return best;
+}
 
 // brute_tile > 0: re-bin into tiles of that side (past render.tile's limit of 256; one tile
 // covering the image puts every node in its list), the binning timed the same way.
@@ -76,6 +93,7 @@ Timed time_frame(DeviceRenderer& renderer, const Scene& s, int repeats, int brut
   }
   Timed t;
   t.binning_seconds = frame.binning_seconds;
+  t.device_binning_seconds = time_device_binning(renderer.runtime(), frame, std::max(1, repeats));
   t.tile_entries = frame.bins.node_index.size();
   t.device_bytes = sizeof(RenderParams) + frame.nodes.size() * sizeof(Node) +
                    frame.bins.offset.size() * sizeof(uint32_t) + frame.bins.node_index.size() * sizeof(uint32_t) +
@@ -195,6 +213,7 @@ std::vector<ScaleRow> run_scale(ClRuntime& runtime, const ScaleOptions& opt)
       const RenderStats& st = tiled.best.stats;
       row.render_ms = st.kernel_seconds * 1e3;
       row.binning_ms = tiled.binning_seconds * 1e3;
+      row.device_binning_ms = tiled.device_binning_seconds * 1e3;
       row.mrays_per_s = st.rays / st.kernel_seconds * 1e-6;
       row.evaluations_per_ray = st.mean_evaluations;
       row.tile_entries = tiled.tile_entries;
@@ -226,9 +245,10 @@ std::vector<ScaleRow> run_scale(ClRuntime& runtime, const ScaleOptions& opt)
       }
       row.vm_hwm_mib = peak_resident_mib();
       if (opt.verbose) {
-        std::printf("bench scale: %-6s N=%-8zu %9.2f ms  %7.2f Mrays/s  %7.2f evals/ray  binning %8.2f ms  %10zu entries",
+        std::printf("bench scale: %-6s N=%-8zu %9.2f ms  %7.2f Mrays/s  %7.2f evals/ray  binning %8.2f ms (device "
+                    "%8.2f ms)  %10zu entries",
                     layout_name(layout), n, row.render_ms, row.mrays_per_s, row.evaluations_per_ray, row.binning_ms,
-                    row.tile_entries);
+                    row.device_binning_ms, row.tile_entries);
         if (row.brute) std::printf("  brute %9.2f ms (x%.1f, mask diff %zu)", row.brute_render_ms + row.brute_binning_ms, row.brute_ratio, row.brute_mask_diff);
         if (row.povray) std::printf("  povray %.2f s (x%.1f, mask diff %zu)", row.povray_seconds, row.povray_ratio, row.povray_mask_diff);
         std::printf("\n");
@@ -241,12 +261,13 @@ std::vector<ScaleRow> run_scale(ClRuntime& runtime, const ScaleOptions& opt)
 
 void print_scale_table(const std::vector<ScaleRow>& rows)
 {
-  std::printf("| N | layout | render ms | Mrays/s | evals/ray | binning ms | tile entries | VmHWM MiB | device MiB | "
+  std::printf("| N | layout | render ms | Mrays/s | evals/ray | binning ms | device binning ms | tile entries | VmHWM MiB | device MiB | "
               "brute ms | brute/tiled | brute mask diff | povray s | povray/blobcast | povray mask diff |\n");
-  std::printf("| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
+  std::printf("| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
   for (const ScaleRow& r : rows) {
-    std::printf("| %zu | %s | %.2f | %.2f | %.2f | %.2f | %zu | %.0f | %.1f | ", r.n, layout_name(r.layout), r.render_ms,
-                r.mrays_per_s, r.evaluations_per_ray, r.binning_ms, r.tile_entries, r.vm_hwm_mib,
+    std::printf("| %zu | %s | %.2f | %.2f | %.2f | %.2f | %.2f | %zu | %.0f | %.1f | ", r.n, layout_name(r.layout),
+                r.render_ms, r.mrays_per_s, r.evaluations_per_ray, r.binning_ms, r.device_binning_ms, r.tile_entries,
+                r.vm_hwm_mib,
                 r.device_bytes / (1024.0 * 1024.0));
     if (r.brute) std::printf("%.1f | %.1f | %zu | ", r.brute_render_ms + r.brute_binning_ms, r.brute_ratio, r.brute_mask_diff);
     else std::printf("– | – | – | ");
@@ -258,12 +279,12 @@ void print_scale_table(const std::vector<ScaleRow>& rows)
 void write_scale_csv(const std::string& path, const std::vector<ScaleRow>& rows)
 {
   std::ostringstream out;
-  out << "n,layout,width,height,render_ms,mrays_per_s,evaluations_per_ray,binning_ms,tile_entries,hits,unresolved,"
+  out << "n,layout,width,height,render_ms,mrays_per_s,evaluations_per_ray,binning_ms,device_binning_ms,tile_entries,hits,unresolved,"
          "vm_hwm_mib,device_bytes,brute_render_ms,brute_binning_ms,brute_evaluations_per_ray,brute_over_tiled,"
          "brute_mask_diff,povray_seconds,povray_over_blobcast,povray_mask_diff,povray_hits\n";
   for (const ScaleRow& r : rows) {
     out << r.n << ',' << layout_name(r.layout) << ',' << r.width << ',' << r.height << ',' << r.render_ms << ','
-        << r.mrays_per_s << ',' << r.evaluations_per_ray << ',' << r.binning_ms << ',' << r.tile_entries << ','
+        << r.mrays_per_s << ',' << r.evaluations_per_ray << ',' << r.binning_ms << ',' << r.device_binning_ms << ',' << r.tile_entries << ','
         << r.hits << ',' << r.unresolved << ',' << r.vm_hwm_mib << ',' << r.device_bytes << ',';
     if (r.brute)
       out << r.brute_render_ms << ',' << r.brute_binning_ms << ',' << r.brute_evaluations_per_ray << ','

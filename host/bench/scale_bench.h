@@ -49,6 +49,7 @@ struct ScaleRow {
   int width = 0, height = 0;
   double render_ms = 0;   // fastest kernel time (dispatch to results) of `repeats` after a warm-up
   double binning_ms = 0;  // FrameSetup::binning_seconds
+  double device_binning_ms = 0;  // the same lists built on the device (bin_tiles.cl), fastest of `repeats`
   double mrays_per_s = 0; // rays / render time
   double evaluations_per_ray = 0;
   size_t tile_entries = 0;

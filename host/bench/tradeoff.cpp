@@ -24,6 +24,7 @@ std::string TradeoffSetting::label() const
   if (method != BC_METHOD_INTERVAL) s << " tol " << newton_tolerance << " it " << max_iterations;
   if (method != BC_METHOD_NEWTON) s << " hit " << hit_tolerance;
   s << " tile " << tile;
+  if (k_largest > 0) s << " K " << k_largest << " res " << ambient_resolution;
   return s.str();
 }
 
@@ -36,7 +37,52 @@ std::vector<TradeoffSetting> default_tradeoff_settings()
   for (double hit : {1e-3, 1e-4, 1e-5}) v.push_back({BC_METHOD_INTERVAL, 1e-4, 16, 16, hit});
   for (int method : {BC_METHOD_NEWTON, BC_METHOD_NEWTON_INTERVAL, BC_METHOD_INTERVAL})
     for (int tile : {8, 32}) v.push_back({method, 1e-4, 16, tile, 1e-5});
+  for (const TradeoffSetting& a : ambient_tradeoff_settings()) v.push_back(a);
   return v;
+}
+
+std::vector<TradeoffSetting> ambient_tradeoff_settings()
+{
+  std::vector<TradeoffSetting> v;
+  for (int k : {4, 8, 16, 32})
+    for (int res : {16, 32, 64}) v.push_back({BC_METHOD_NEWTON_INTERVAL, 1e-4, 16, 16, 1e-5, k, res});
+  return v;
+}
+
+std::vector<TradeoffSetting> ambient_sweep_settings()
+{
+  std::vector<TradeoffSetting> v = {{BC_METHOD_NEWTON, 1e-4, 16, 16, 1e-5}, {BC_METHOD_NEWTON_INTERVAL, 1e-4, 16, 16, 1e-5}};
+  for (const TradeoffSetting& a : ambient_tradeoff_settings()) v.push_back(a);
+  return v;
+}
+
+namespace {
+bool is_exact_default(const TradeoffSetting& s)
+{
+  return s.method == BC_METHOD_NEWTON_INTERVAL && s.k_largest == 0 && s.newton_tolerance == 1e-4 &&
+         s.max_iterations == 16 && s.tile == 16 && s.hit_tolerance == 1e-5;
+}
+}  // namespace
+
+void print_ambient_tradeoff(const std::vector<TradeoffRow>& rows)
+{
+  for (const TradeoffRow& base : rows) {
+    if (!is_exact_default(base.setting)) continue;
+    bool header = false;
+    for (const TradeoffRow& r : rows) {
+      if (r.scene != base.scene || r.setting.k_largest == 0) continue;
+      if (!header) {
+        std::printf("bench tradeoff: %s: K largest + ambient grid vs exact newton+interval (%.2f ms, wrong %zu):\n",
+                    base.scene.c_str(), base.ms_per_frame, base.error.wrong);
+        header = true;
+      }
+      std::printf("  K %2d res %3d: %8.2f ms (grid %7.2f ms) speed-up %5.2fx  wrong %6zu (hit/miss %zu, off surface "
+                  "%zu)  geom p50 %.2e p99 %.2e%s\n",
+                  r.setting.k_largest, r.setting.ambient_resolution, r.ms_per_frame, r.ambient_build_ms,
+                  r.speedup_vs_exact, r.error.wrong, r.error.wrong_hit_miss, r.error.off_surface,
+                  r.error.geometric_p50, r.error.geometric_p99, r.ambient_used ? "" : "  (no cell over K: exact path)");
+    }
+  }
 }
 
 std::vector<TradeoffRow> run_tradeoff(ClRuntime& runtime, const std::vector<Scene>& scenes,
@@ -54,6 +100,8 @@ std::vector<TradeoffRow> run_tradeoff(ClRuntime& runtime, const std::vector<Scen
       s.render.max_newton_iterations = st.max_iterations;
       s.render.tile_size = st.tile;
       s.render.hit_tolerance = st.hit_tolerance;
+      s.render.k_largest = st.k_largest;
+      s.render.ambient_resolution = st.ambient_resolution;
       FrameSetup frame = prepare_frame(s);
       RenderedImage best;
       renderer.render(frame);  // warm-up: the first launch compiles the work-group code
@@ -64,7 +112,10 @@ std::vector<TradeoffRow> run_tradeoff(ClRuntime& runtime, const std::vector<Scen
       TradeoffRow row;
       row.scene = base.source;
       row.setting = st;
-      double seconds = best.stats.kernel_seconds + frame.binning_seconds;
+      // The ambient path's binning is its grid (built per frame); the exact path's the tile lists.
+      double seconds = best.stats.kernel_seconds + best.stats.binning_seconds + best.stats.ambient_build_seconds;
+      row.ambient_build_ms = st.k_largest > 0 ? best.stats.ambient_build_seconds * 1e3 : 0;
+      row.ambient_used = st.k_largest > 0 && best.stats.ambient_summary.find("cells over K") != std::string::npos;
       row.ms_per_frame = seconds * 1e3;
       row.mrays_per_s = best.stats.rays / seconds * 1e-6;
       row.evaluations_per_ray = best.stats.mean_evaluations;
@@ -77,6 +128,10 @@ std::vector<TradeoffRow> run_tradeoff(ClRuntime& runtime, const std::vector<Scen
       rows.push_back(row);
     }
   }
+  for (const TradeoffRow& base : rows)
+    if (is_exact_default(base.setting))
+      for (TradeoffRow& r : rows)
+        if (r.scene == base.scene && r.ms_per_frame > 0) r.speedup_vs_exact = base.ms_per_frame / r.ms_per_frame;
   return rows;
 }
 
@@ -85,7 +140,8 @@ void write_tradeoff_csv(const std::string& path, const std::vector<TradeoffRow>&
   std::ostringstream out;
   out << "scene,method,newton_tolerance,max_iterations,tile,hit_tolerance,ms_per_frame,mrays_per_s,"
          "evaluations_per_ray,fell_back,unresolved,wrong_pixels,wrong_hit_miss,later_layer,off_surface,ambiguous,"
-         "geometric_p50,geometric_p99,geometric_max,normal_p50_deg,normal_p99_deg,normal_max_deg\n";
+         "geometric_p50,geometric_p99,geometric_max,normal_p50_deg,normal_p99_deg,normal_max_deg,k_largest,"
+         "ambient_resolution,ambient_used,ambient_build_ms,speedup_vs_exact\n";
   for (const TradeoffRow& r : rows) {
     const ErrorReport& e = r.error;
     out << '"' << r.scene << "\"," << method_name(r.setting.method) << ',' << r.setting.newton_tolerance << ','
@@ -93,7 +149,9 @@ void write_tradeoff_csv(const std::string& path, const std::vector<TradeoffRow>&
         << r.ms_per_frame << ',' << r.mrays_per_s << ',' << r.evaluations_per_ray << ',' << r.fell_back << ','
         << e.unresolved << ',' << e.wrong << ',' << e.wrong_hit_miss << ',' << e.later_layer << ',' << e.off_surface
         << ',' << e.ambiguous << ',' << e.geometric_p50 << ',' << e.geometric_p99 << ',' << e.geometric_max << ','
-        << e.normal_p50_deg << ',' << e.normal_p99_deg << ',' << e.normal_max_deg << '\n';
+        << e.normal_p50_deg << ',' << e.normal_p99_deg << ',' << e.normal_max_deg << ',' << r.setting.k_largest << ','
+        << r.setting.ambient_resolution << ',' << r.ambient_used << ',' << r.ambient_build_ms << ','
+        << r.speedup_vs_exact << '\n';
   }
   write_file_atomically(path, out.str());
 }

@@ -16,6 +16,8 @@ struct TradeoffSetting {
   int max_iterations;
   int tile;
   double hit_tolerance;
+  int k_largest = 0;            // > 0: the ambient grid (render.k_largest)
+  int ambient_resolution = 64;  // render.ambient_resolution
   std::string label() const;
 };
 
@@ -27,11 +29,24 @@ struct TradeoffRow {
   double evaluations_per_ray = 0;
   size_t fell_back = 0;
   ErrorReport error;
+  double ambient_build_ms = 0;    // k_largest > 0: the grid's build (included in ms_per_frame)
+  bool ambient_used = false;      // false: no cell over K, the exact path ran
+  double speedup_vs_exact = 0;    // the scene's exact newton+interval default ms / this ms
 };
 
 // The default sweep: method x Newton tolerance x iteration budget, tile sizes, and the
 // interval search's hit tolerance.
 std::vector<TradeoffSetting> default_tradeoff_settings();
+
+// The poster's approximation: K in {4, 8, 16, 32} x ambient resolution in {16, 32, 64}, with the
+// default newton+interval settings (part of the default sweep). (128 cells cost seconds to
+// build for 10^4 dense nodes on PoCL: see docs/scene-format.md.)
+std::vector<TradeoffSetting> ambient_tradeoff_settings();
+// Only the exact defaults (newton, newton+interval) and the ambient settings: `--ambient-sweep`.
+std::vector<TradeoffSetting> ambient_sweep_settings();
+
+// Per scene: each ambient row's time and error against the exact newton+interval default.
+void print_ambient_tradeoff(const std::vector<TradeoffRow>& rows);
 
 // Times each setting (fastest of `repeats` frames) on each scene.
 std::vector<TradeoffRow> run_tradeoff(ClRuntime& runtime, const std::vector<Scene>& scenes,

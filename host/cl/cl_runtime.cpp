@@ -206,7 +206,7 @@ std::vector<DeviceInfo> list_devices()
   return out;
 }
 
-ClRuntime::ClRuntime(const std::string& selector_in)
+DeviceInfo select_device(const std::string& selector_in)
 {
   std::string selector = selector_in;
   if (selector.empty())
@@ -227,10 +227,28 @@ ClRuntime::ClRuntime(const std::string& selector_in)
         pick = &d;
     if (!pick) fail("--device ", selector, ": no device or platform name contains it (see `blobcast devices`)");
   }
-  device_ = *pick;
+  return *pick;
+}
+
+bool device_has_extension(cl_device_id device, const std::string& extension)
+{
+  std::istringstream words(device_string(device, CL_DEVICE_EXTENSIONS));
+  for (std::string w; words >> w;)
+    if (w == extension) return true;
+  return false;
+}
+
+ClRuntime::ClRuntime(const std::string& selector) : ClRuntime(selector, {}) {}
+
+ClRuntime::ClRuntime(const std::string& selector, const std::vector<cl_context_properties>& extra_properties)
+{
+  device_ = select_device(selector);
   cl_int err = CL_SUCCESS;
-  cl_context_properties props[] = {CL_CONTEXT_PLATFORM, reinterpret_cast<cl_context_properties>(device_.platform_id), 0};
-  context_ = clCreateContext(props, 1, &device_.device_id, nullptr, nullptr, &err);
+  std::vector<cl_context_properties> props = {CL_CONTEXT_PLATFORM,
+                                              reinterpret_cast<cl_context_properties>(device_.platform_id)};
+  props.insert(props.end(), extra_properties.begin(), extra_properties.end());
+  props.push_back(0);
+  context_ = clCreateContext(props.data(), 1, &device_.device_id, nullptr, nullptr, &err);
   cl_check(err, "clCreateContext");
   queue_ = clCreateCommandQueue(context_, device_.device_id, 0, &err);
   if (err != CL_SUCCESS) {
@@ -244,6 +262,12 @@ ClRuntime::~ClRuntime()
   for (auto& [key, prog] : programs_) clReleaseProgram(prog);
   if (queue_) clReleaseCommandQueue(queue_);
   if (context_) clReleaseContext(context_);
+}
+
+void ClRuntime::forget_programs()
+{
+  for (auto& [key, prog] : programs_) clReleaseProgram(prog);
+  programs_.clear();
 }
 
 std::string ClRuntime::description() const

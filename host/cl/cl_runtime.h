@@ -30,12 +30,22 @@ struct DeviceInfo {
 
 std::vector<DeviceInfo> list_devices();
 
+// The device ClRuntime(selector) picks; fails naming the selector when none matches.
+DeviceInfo select_device(const std::string& selector = "");
+
+// The device's CL_DEVICE_EXTENSIONS contains `extension` (a whole word).
+bool device_has_extension(cl_device_id device, const std::string& extension);
+
 // Holds one context and in-order queue on the chosen device.
 class ClRuntime {
  public:
   // selector: "" (then $BLOBCAST_DEVICE, then the first GPU, else the first device),
   // a device index, or a substring of the platform or device name.
   explicit ClRuntime(const std::string& selector = "");
+  // The same device, with `extra_properties` (key, value pairs, no terminating 0) added to
+  // the context's properties after CL_CONTEXT_PLATFORM: e.g. CL_GL_CONTEXT_KHR and
+  // CL_GLX_DISPLAY_KHR for a context shared with OpenGL (blobcast view).
+  ClRuntime(const std::string& selector, const std::vector<cl_context_properties>& extra_properties);
   ~ClRuntime();
   ClRuntime(const ClRuntime&) = delete;
   ClRuntime& operator=(const ClRuntime&) = delete;
@@ -53,6 +63,9 @@ class ClRuntime {
   // The options string of the last program() call, for the log.
   const std::string& last_build_options() const { return last_options_; }
   bool last_build_was_cached() const { return last_cached_; }
+  // Drops the in-process programs, so the next program() call reads the kernel sources again
+  // ($BLOBCAST_KERNEL_DIR) and rebuilds or loads them from the on-disk cache (view's reload).
+  void forget_programs();
 
  private:
   DeviceInfo device_;

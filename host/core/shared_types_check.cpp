@@ -20,3 +20,5 @@ static_assert(sizeof(RenderParams) == offsetof(RenderParams, interval_budget) + 
 static_assert(sizeof(RenderParams) % 16 == 0);
 static_assert(sizeof(bc::cpu32::ParticleGrid) == 32);  // a kernel argument of sph_volumes.cl
 static_assert(offsetof(bc::cpu32::ParticleGrid, nx) == 16);
+static_assert(sizeof(AmbientGridInfo) == 32);  // a __constant buffer of ambient_grid.cl and render_ambient.cl
+static_assert(offsetof(AmbientGridInfo, nx) == 16 && offsetof(AmbientGridInfo, k_largest) == 28);

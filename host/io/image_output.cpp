@@ -17,13 +17,6 @@ namespace fs = std::filesystem;
 const char* kExrChannels[] = {"R", "G", "B", "A", "Z", "N.X", "N.Y", "N.Z", "iterations", "status", "evaluations"};
 constexpr int kExrChannelCount = 11;
 
-unsigned char to_srgb8(float linear)
-{
-  float c = std::fmin(std::fmax(linear, 0.0f), 1.0f);
-  float s = c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
-  return static_cast<unsigned char>(std::lround(s * 255.0f));
-}
-
 std::string extension_of(const std::string& path)
 {
   std::string ext = fs::path(path).extension().string();
@@ -49,14 +42,7 @@ void write_image(const std::string& path, const RenderedImage& img)
   const void* data = nullptr;
   if (ext == ".png") {
     spec = OIIO::ImageSpec(img.width, img.height, 4, OIIO::TypeDesc::UINT8);
-    bytes.resize(n * 4);
-    for (size_t k = 0; k < n; ++k) {
-      const float4& c = img.pixels[k].rgba;
-      bytes[4 * k + 0] = to_srgb8(c.x);
-      bytes[4 * k + 1] = to_srgb8(c.y);
-      bytes[4 * k + 2] = to_srgb8(c.z);
-      bytes[4 * k + 3] = 255;  // the PNG shows the background: opaque
-    }
+    bytes = rgba8_of(img);  // the one 8-bit sRGB encoding (cl_kernels/color_encoding.h), opaque
     data = bytes.data();
   } else {
     spec = OIIO::ImageSpec(img.width, img.height, kExrChannelCount, OIIO::TypeDesc::FLOAT);

@@ -5,8 +5,18 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "render/node_colors.h"
 
 namespace bc {
+
+const char* binning_name(Binning b) { return b == Binning::Host ? "host" : "device"; }
+
+Binning parse_binning_name(const std::string& name, const std::string& where)
+{
+  if (name == "host") return Binning::Host;
+  if (name == "device") return Binning::Device;
+  fail(where, ": unknown binning '", name, "' (expected host or device)");
+}
 
 double solo_radius_fraction(const RenderParams& params, double strength, double level)
 {
@@ -23,45 +33,39 @@ double solo_radius_fraction(const RenderParams& params, double strength, double 
 
 bool sphere_pixel_bounds(const RenderParams& p, glm::dvec3 c, double radius, int& i0, int& i1, int& j0, int& j1)
 {
-  glm::dvec3 f(p.forward.x, p.forward.y, p.forward.z), r(p.right.x, p.right.y, p.right.z), u(p.up.x, p.up.y, p.up.z);
-  double x = glm::dot(c, r), y = glm::dot(c, u), z = glm::dot(c, f);
-  if (z <= radius * 1.000001) {  // reaches the camera plane: its image is unbounded
-    if (z < -radius) return false;  // entirely behind the camera
-    i0 = 0, i1 = p.width - 1, j0 = 0, j1 = p.height - 1;
-    return true;
-  }
-  // Tangent lines from the camera in the xz and yz planes bound the projected ellipse.
-  auto extent = [&](double a, double& lo, double& hi) {
-    double theta = std::atan2(a, z), alpha = std::asin(radius / std::sqrt(a * a + z * z));
-    lo = std::tan(theta - alpha);
-    hi = std::tan(theta + alpha);
-  };
-  double ulo, uhi, vlo, vhi;
-  extent(x, ulo, uhi);
-  extent(y, vlo, vhi);
-  double sx = p.tan_half_fov * p.aspect, sy = p.tan_half_fov;
-  // pixel i's ray has u = (2(i + 0.5)/W - 1) sx; one pixel of margin absorbs rounding
-  double fi0 = (ulo / sx + 1) * 0.5 * p.width - 0.5, fi1 = (uhi / sx + 1) * 0.5 * p.width - 0.5;
-  double fj0 = (1 - vhi / sy) * 0.5 * p.height - 0.5, fj1 = (1 - vlo / sy) * 0.5 * p.height - 0.5;
-  if (fi1 < -1 || fj1 < -1 || fi0 > p.width || fj0 > p.height) return false;
-  i0 = std::max(0, static_cast<int>(std::floor(fi0)) - 1);
-  i1 = std::min(p.width - 1, static_cast<int>(std::ceil(fi1)) + 1);
-  j0 = std::max(0, static_cast<int>(std::floor(fj0)) - 1);
-  j1 = std::min(p.height - 1, static_cast<int>(std::ceil(fj1)) + 1);
-  return i0 <= i1 && j0 <= j1;
+  int rect[4];
+  bool any = cpu64::sphere_pixel_rect(&p, c.x, c.y, c.z, radius, rect);
+  i0 = rect[0], i1 = rect[1], j0 = rect[2], j1 = rect[3];
+  return any;
 }
+
+namespace {
+
+// The float node the device sees (prepare_frame rounds the same way).
+Node float_node(const cpu64::NodeT& n)
+{
+  return {{static_cast<float>(n.centre_radius.x), static_cast<float>(n.centre_radius.y),
+           static_cast<float>(n.centre_radius.z), static_cast<float>(n.centre_radius.w)},
+          {static_cast<float>(n.strength_hull.x), static_cast<float>(n.strength_hull.y),
+           static_cast<float>(n.strength_hull.z), static_cast<float>(n.strength_hull.w)}};
+}
+
+float depth_key(const RenderParams& p, const Node& n)
+{
+  return cpu32::node_depth_key(&p, n.centre_radius.x, n.centre_radius.y, n.centre_radius.z, n.centre_radius.w);
+}
+
+}  // namespace
 
 std::vector<uint32_t> depth_order(const RenderParams& p, const std::vector<cpu64::NodeT>& nodes)
 {
   std::vector<uint32_t> order(nodes.size());
-  std::vector<double> depth(nodes.size());
-  glm::dvec3 f(p.forward.x, p.forward.y, p.forward.z);
+  std::vector<float> key(nodes.size());
   for (size_t n = 0; n < nodes.size(); ++n) {
     order[n] = static_cast<uint32_t>(n);
-    depth[n] = glm::dot(glm::dvec3(nodes[n].centre_radius.x, nodes[n].centre_radius.y, nodes[n].centre_radius.z), f) -
-               nodes[n].centre_radius.w;
+    key[n] = depth_key(p, float_node(nodes[n]));
   }
-  std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return depth[a] < depth[b]; });
+  std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return key[a] < key[b]; });
   return order;
 }
 
@@ -75,11 +79,12 @@ TileBins bin_nodes(const RenderParams& p, const std::vector<cpu64::NodeT>& nodes
   std::vector<uint64_t> count(tiles + 1, 0);
   int ts = p.tile_size;
   // Every node is binned by its support sphere: in ratio mode nodes outside their hull
-  // still dilute the field, so the tile needs them to evaluate F exactly.
+  // still dilute the field, so the tile needs them to evaluate F exactly. The rectangle is
+  // the float one of tile_bounds.h, as on the device, so both give the same lists.
   for (size_t n = 0; n < nodes.size(); ++n) {
-    glm::dvec3 c(nodes[n].centre_radius.x, nodes[n].centre_radius.y, nodes[n].centre_radius.z);
+    Node f = float_node(nodes[n]);
     int* b = &rect[4 * n];
-    if (!sphere_pixel_bounds(p, c, nodes[n].centre_radius.w, b[0], b[1], b[2], b[3])) {
+    if (!cpu32::sphere_pixel_rect(&p, f.centre_radius.x, f.centre_radius.y, f.centre_radius.z, f.centre_radius.w, b)) {
       b[0] = 1, b[1] = 0;  // empty
       continue;
     }
@@ -104,18 +109,17 @@ TileBins bin_nodes(const RenderParams& p, const std::vector<cpu64::NodeT>& nodes
   return bins;
 }
 
-static float4 f4(glm::dvec3 v, double w = 0)
+namespace {
+
+float4 f4(glm::dvec3 v, double w = 0)
 {
   return {static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z), static_cast<float>(w)};
 }
 
-FrameSetup prepare_frame(const Scene& scene)
+// The kernel parameters of a scene; tolerances relative to median_radius.
+RenderParams frame_params(const Scene& scene, double median_radius)
 {
-  validate_scene(scene);
-  if (scene.field.mode == BC_MODE_SPH)
-    fail(scene.source, ": field.mode sph: the particle volumes must be resolved first (resolve_sph_volumes)");
-  FrameSetup fs;
-  RenderParams& p = fs.params;
+  RenderParams p{};
   const Camera& cam = scene.camera;
   glm::dvec3 f = glm::normalize(cam.look_at - cam.position);
   glm::dvec3 r = glm::normalize(glm::cross(f, cam.up));
@@ -151,7 +155,28 @@ FrameSetup prepare_frame(const Scene& scene)
   p.method = scene.render.method;
   p.max_newton_iterations = scene.render.max_newton_iterations;
   p.interval_budget = scene.render.interval_budget;
+  p.newton_tolerance = static_cast<float>(scene.render.newton_tolerance * median_radius);
+  p.hit_tolerance = static_cast<float>(scene.render.hit_tolerance * median_radius);
+  return p;
+}
 
+void check_renderable(const Scene& scene)
+{
+  validate_scene(scene);
+  if (scene.field.mode == BC_MODE_SPH)
+    fail(scene.source, ": field.mode sph: the particle volumes must be resolved first (resolve_sph_volumes)");
+}
+
+}  // namespace
+
+FrameSetup prepare_frame(const Scene& scene, Binning binning)
+{
+  check_renderable(scene);
+  FrameSetup fs;
+  fs.binning = binning;
+  fs.camera_position = scene.camera.position;
+  fs.k_largest = scene.render.k_largest;
+  fs.ambient_resolution = scene.render.ambient_resolution;
   // Tolerances are relative to the median radius, so they scale with the scene.
   std::vector<double> radii;
   radii.reserve(scene.nodes.size());
@@ -160,42 +185,79 @@ FrameSetup prepare_frame(const Scene& scene)
     std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
     fs.median_radius = radii[radii.size() / 2];
   }
-  p.newton_tolerance = static_cast<float>(scene.render.newton_tolerance * fs.median_radius);
-  p.hit_tolerance = static_cast<float>(scene.render.hit_tolerance * fs.median_radius);
+  fs.params = frame_params(scene, fs.median_radius);
+  const RenderParams& p = fs.params;
 
   fs.nodes.reserve(scene.nodes.size());
   fs.nodes64.reserve(scene.nodes.size());
   for (const SceneNode& n : scene.nodes) {
-    glm::dvec3 c = n.centre - cam.position;  // in double: the camera is the local origin
+    glm::dvec3 c = n.centre - scene.camera.position;  // in double: the camera is the local origin
     double solo = n.radius * solo_radius_fraction(p, n.strength, scene.field.threshold);
     double hull = scene.field.mode == BC_MODE_SUM ? (n.strength > 0 ? n.radius : 0) : solo;
     hull *= 1 + 1e-6;  // float rounding must not cut a surface that touches its hull
-    double inv_r2 = 1.0 / (n.radius * n.radius);
-    fs.nodes64.push_back({{c.x, c.y, c.z, n.radius}, {n.strength, hull, solo, inv_r2}});
-    fs.nodes.push_back({f4(c, n.radius),
-                        {static_cast<float>(n.strength), static_cast<float>(hull), static_cast<float>(solo),
-                         static_cast<float>(inv_r2)}});
+    fs.nodes64.push_back({{c.x, c.y, c.z, n.radius}, {n.strength, hull, solo, 1.0 / (n.radius * n.radius)}});
+    // The float node's fields from the same code as the device's (node_setup.h): a frame
+    // whose nodes are on the device renders the same.
+    Node f{f4(c, n.radius), {}};
+    float sh[4];
+    cpu32::node_strength_hull(&p, f.centre_radius.w, static_cast<float>(n.strength), sh);
+    f.strength_hull = {sh[0], sh[1], sh[2], sh[3]};
+    fs.nodes.push_back(f);
   }
-  auto t0 = std::chrono::steady_clock::now();
-  fs.bins = bin_nodes(p, fs.nodes64);
-  fs.binning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  fs.node_colors = node_colors(scene);
+  if (binning == Binning::Host) {
+    auto t0 = std::chrono::steady_clock::now();
+    fs.bins = bin_nodes(p, fs.nodes64);
+    fs.binning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
   return fs;
 }
 
-std::map<std::string, std::string> variant_defines(const FrameSetup& frame)
+FrameSetup prepare_frame(const Scene& scene, const DeviceNodes& nodes)
+{
+  check_renderable(scene);
+  if (!scene.nodes.empty())
+    fail(scene.source, ": a frame of device nodes takes a scene without nodes of its own (it has ", scene.nodes.size(),
+         ")");
+  if (!nodes.world_nodes && nodes.count > 0) fail("DeviceNodes: world_nodes is null but count is ", nodes.count);
+  if (!(nodes.median_radius > 0 && std::isfinite(nodes.median_radius)))
+    fail("DeviceNodes: median_radius ", nodes.median_radius, " must be finite and > 0 (the tolerances' scale)");
+  if (!scene.material.color_by.empty() && !nodes.colors)
+    fail(scene.source, ": material.color_by ", scene.material.color_by,
+         ": the device nodes come without colours (DeviceNodes::colors)");
+  FrameSetup fs;
+  fs.binning = Binning::Device;
+  fs.device_nodes = nodes;
+  fs.camera_position = scene.camera.position;
+  fs.k_largest = scene.render.k_largest;
+  fs.ambient_resolution = scene.render.ambient_resolution;
+  fs.median_radius = nodes.median_radius;
+  fs.params = frame_params(scene, fs.median_radius);
+  return fs;
+}
+
+std::map<std::string, std::string> variant_defines(const FrameSetup& frame, uint32_t longest)
 {
   const RenderParams& p = frame.params;
   // The ray cache needs no more room than the longest tile list: a small scene gets small
   // per-ray arrays. Rays behave the same as with the full capacity, which never overflows then.
+  int capacity = 4;
+  while (capacity < BC_RAY_CAPACITY && capacity < static_cast<int>(std::min<uint32_t>(longest, 1u << 30)))
+    capacity *= 2;
+  std::map<std::string, std::string> d = {{"BC_KERNEL", std::to_string(p.kernel_family)},
+                                          {"BC_MODE", std::to_string(p.field_mode)},
+                                          {"BC_METHOD", std::to_string(p.method)},
+                                          {"BC_RAY_CAPACITY", std::to_string(std::min(capacity, BC_RAY_CAPACITY))}};
+  if (frame.has_node_colors()) d["BC_FEATURE_NODE_COLOR"] = "1";  // only scenes that ask for it pay
+  return d;
+}
+
+std::map<std::string, std::string> variant_defines(const FrameSetup& frame)
+{
   uint32_t longest = 0;
   for (size_t t = 0; t + 1 < frame.bins.offset.size(); ++t)
     longest = std::max(longest, frame.bins.offset[t + 1] - frame.bins.offset[t]);
-  int capacity = 4;
-  while (capacity < BC_RAY_CAPACITY && capacity < static_cast<int>(longest)) capacity *= 2;
-  return {{"BC_KERNEL", std::to_string(p.kernel_family)},
-          {"BC_MODE", std::to_string(p.field_mode)},
-          {"BC_METHOD", std::to_string(p.method)},
-          {"BC_RAY_CAPACITY", std::to_string(std::min(capacity, BC_RAY_CAPACITY))}};
+  return variant_defines(frame, longest);
 }
 
 }  // namespace bc

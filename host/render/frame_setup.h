@@ -1,10 +1,15 @@
 #pragma once
 // Everything one frame needs, derived from a scene: kernel parameters, camera-relative
-// nodes (float for the device, double for the reference) and the per-tile node lists.
+// nodes (float for the device, double for the reference) and the per-tile node lists,
+// binned on the host here or on the device by the renderer (device_binning.h).
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
+
+#define CL_TARGET_OPENCL_VERSION 120
+#include <CL/cl.h>
 
 #include "core/ray_math_cpu.h"
 #include "scene/scene.h"
@@ -18,32 +23,71 @@ struct TileBins {
   std::vector<uint32_t> node_index;
 };
 
+// Where the tile lists are built: the host reference (bin_nodes, here) or the device
+// (cl_kernels/bin_tiles.cl, in DeviceRenderer::render). Both give the same lists.
+enum class Binning { Host, Device };
+const char* binning_name(Binning b);
+Binning parse_binning_name(const std::string& name, const std::string& where);
+
+// Nodes that already live on the device (e.g. a simulation's particles), on the renderer's
+// context: `count` world-space Node records, centre_radius.xyz the world position, .w the
+// support radius R, strength_hull.x the strength s (the other fields are filled per frame on
+// the device). `colors`, optional: one float4 per node, linear RGB (per-node colour).
+// `median_radius`: the scale the tolerances are relative to (render.newton_tolerance,
+// render.hit_tolerance); the host never sees the radii, so the caller gives it.
+struct DeviceNodes {
+  cl_mem world_nodes = nullptr;
+  uint32_t count = 0;
+  cl_mem colors = nullptr;
+  double median_radius = 0;
+};
+
 struct FrameSetup {
   RenderParams params{};
   std::vector<Node> nodes;             // centres relative to the camera, float
   std::vector<cpu64::NodeT> nodes64;   // the same in double
-  TileBins bins;
+  std::vector<float4> node_colors;     // empty, or one linear RGB colour per node (material.color_by)
+  TileBins bins;                       // filled when binning == Host
+  Binning binning = Binning::Host;
+  std::optional<DeviceNodes> device_nodes;  // then nodes, nodes64 and bins stay empty
+  glm::dvec3 camera_position{0};
   double median_radius = 1;
-  double binning_seconds = 0;
+  double binning_seconds = 0;          // host binning; the device's is in RenderStats
+  // render.k_largest (0: exact) and render.ambient_resolution: the ambient grid's path
+  // (render/ambient_render.h), which DeviceRenderer::render takes where a cell holds more than K.
+  int k_largest = 0;
+  int ambient_resolution = 64;
+
+  size_t node_count() const { return device_nodes ? device_nodes->count : nodes.size(); }
+  bool has_node_colors() const { return device_nodes ? device_nodes->colors != nullptr : !node_colors.empty(); }
 };
 
-FrameSetup prepare_frame(const Scene& scene);
+// binning == Device leaves `bins` empty: DeviceRenderer::render bins on the device.
+FrameSetup prepare_frame(const Scene& scene, Binning binning = Binning::Host);
 
-// Radius fraction sqrt(q) at which s * k(q) = level, or 0 when s * k never reaches it.
+// A frame whose nodes are already on the device: `scene` gives camera, field, material and
+// render settings and must have no nodes of its own. Always binned on the device.
+FrameSetup prepare_frame(const Scene& scene, const DeviceNodes& nodes);
+
+// Radius fraction sqrt(q) at which s * k(q) = level, or 0 when s * k never reaches it (double).
 double solo_radius_fraction(const RenderParams& params, double strength, double level);
 
 // The screen-space pixel rectangle [i0, i1] x [j0, j1] whose rays may meet a sphere
-// (camera-relative centre); false when no pixel's ray can.
+// (camera-relative centre), in double (tile_bounds.h); false when no pixel's ray can.
 bool sphere_pixel_bounds(const RenderParams& params, glm::dvec3 centre, double radius, int& i0, int& i1,
                          int& j0, int& j1);
 
-// Node indices front to back by the depth along the view axis where each support begins:
-// the order every node list handed to the ray math must have (it stops gathering early).
+// Node indices front to back by the depth along the view axis where each support begins
+// (node_depth_key of the float node, ties by index): the order every node list handed to the
+// ray math must have (it stops gathering early).
 std::vector<uint32_t> depth_order(const RenderParams& params, const std::vector<cpu64::NodeT>& nodes);
 
+// The host binning: each node's rectangle from tile_bounds.h in float, exactly as the device.
 TileBins bin_nodes(const RenderParams& params, const std::vector<cpu64::NodeT>& nodes);
 
-// Build-time defines that pick the frame's kernel variant (kernel, mode, method, ray cache size).
-std::map<std::string, std::string> variant_defines(const FrameSetup& frame);
+// Build-time defines that pick the frame's kernel variant (kernel, mode, method, ray cache
+// size from the longest tile list, per-node colour).
+std::map<std::string, std::string> variant_defines(const FrameSetup& frame, uint32_t longest_list);
+std::map<std::string, std::string> variant_defines(const FrameSetup& frame);  // longest from frame.bins
 
 }  // namespace bc

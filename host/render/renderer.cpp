@@ -5,8 +5,12 @@
 #include <cstdlib>
 #include <cstring>
 #include <numeric>
-#include <sstream>
 #include <thread>
+
+#include "render/ambient_render.h"
+#include "render/device_binning.h"
+#include "render/device_buffers.h"
+#include "render/srgb_encoding.h"
 
 namespace bc {
 namespace {
@@ -14,80 +18,10 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// Releases an OpenCL object on scope exit.
-template <typename T, cl_int (*Release)(T)>
-struct ClHandle {
-  T h = nullptr;
-  ~ClHandle()
-  {
-    if (h) Release(h);
-  }
-};
-using ClBuffer = ClHandle<cl_mem, clReleaseMemObject>;
-using ClKernel = ClHandle<cl_kernel, clReleaseKernel>;
-
-// Creates a device buffer (data == nullptr: an output buffer). Before clCreateBuffer the size
-// is checked against CL_DEVICE_MAX_MEM_ALLOC_SIZE, and `total` (this frame's buffers so far)
-// against CL_DEVICE_GLOBAL_MEM_SIZE, so that a frame too big for the device fails naming the
-// limit and `setting`, what shrinks the buffer. BLOBCAST_FAULT_INJECT is read here and only
-// here (tests, docs/reliability.md): "alloc" makes clCreateBuffer itself fail (it asks for one
-// byte more than CL_DEVICE_MAX_MEM_ALLOC_SIZE); "max-alloc=BYTES", "global-mem=BYTES" lower
-// the limits the checks use; several are separated by commas.
-void make_buffer(ClRuntime& rt, ClBuffer& buf, size_t bytes, const void* data, const char* what, const char* setting,
-                 size_t& total)
-{
-  cl_ulong max_alloc = 0, global = 0;
-  cl_check(clGetDeviceInfo(rt.device(), CL_DEVICE_MAX_MEM_ALLOC_SIZE, sizeof max_alloc, &max_alloc, nullptr),
-           "clGetDeviceInfo(CL_DEVICE_MAX_MEM_ALLOC_SIZE)");
-  cl_check(clGetDeviceInfo(rt.device(), CL_DEVICE_GLOBAL_MEM_SIZE, sizeof global, &global, nullptr),
-           "clGetDeviceInfo(CL_DEVICE_GLOBAL_MEM_SIZE)");
-  bool inject_alloc = false;
-  if (const char* env = std::getenv("BLOBCAST_FAULT_INJECT")) {
-    std::stringstream list(env);
-    for (std::string f; std::getline(list, f, ',');) {
-      auto limit = [&](const char* key, cl_ulong& value) {
-        size_t n = std::strlen(key);
-        if (f.compare(0, n, key) != 0) return false;
-        char* end = nullptr;
-        unsigned long long v = std::strtoull(f.c_str() + n, &end, 10);
-        if (f.size() == n || *end) fail("BLOBCAST_FAULT_INJECT: '", f, "': expected ", key, "BYTES");
-        value = std::min<cl_ulong>(value, v);
-        return true;
-      };
-      if (f == "alloc") inject_alloc = true;
-      else if (!limit("max-alloc=", max_alloc) && !limit("global-mem=", global) && !f.empty())
-        fail("BLOBCAST_FAULT_INJECT: unknown fault '", f, "' (expected alloc, max-alloc=BYTES or global-mem=BYTES)");
-    }
-  }
-  // An empty list still needs a valid buffer argument.
-  static const uint32_t dummy[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-  if (bytes == 0) {
-    bytes = sizeof dummy;
-    data = dummy;
-  }
-  const std::string& device = rt.device_info().name;
-  if (bytes > max_alloc)
-    fail("OpenCL: ", what, ": ", bytes, " bytes exceed the device's CL_DEVICE_MAX_MEM_ALLOC_SIZE of ", max_alloc,
-         " bytes (", device, "); ", setting);
-  total += bytes;
-  if (total > global)
-    fail("OpenCL: ", what, ": this frame's buffers need ", total, " bytes so far, more than the device's "
-         "CL_DEVICE_GLOBAL_MEM_SIZE of ", global, " bytes (", device, "); ", setting);
-  cl_int err = CL_SUCCESS;
-  cl_mem_flags flags = data ? (CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR) : CL_MEM_WRITE_ONLY;
-  if (inject_alloc) {  // a real failing call: more than the device allows in one buffer
-    buf.h = clCreateBuffer(rt.context(), CL_MEM_READ_WRITE, max_alloc + 1, nullptr, &err);
-    if (err == CL_SUCCESS) err = CL_MEM_OBJECT_ALLOCATION_FAILURE;  // a driver that does not check
-    fail("OpenCL: clCreateBuffer for ", what, " (", bytes, " bytes) failed with ", cl_error_name(err), " (", err,
-         ") [BLOBCAST_FAULT_INJECT=alloc asked for ", max_alloc + 1, " bytes]");
-  }
-  buf.h = clCreateBuffer(rt.context(), flags, bytes, const_cast<void*>(data), &err);
-  if (err != CL_SUCCESS)
-    fail("OpenCL: clCreateBuffer for ", what, " (", bytes, " bytes) failed with ", cl_error_name(err), " (", err, ")");
-}
-
 // One tile-row band per dispatch keeps each kernel launch short (GPU watchdogs).
 constexpr int kTileRowsPerDispatch = 8;
+
+bool is_hit_status(uint32_t s) { return s == BC_STATUS_NEWTON || s == BC_STATUS_INTERVAL; }
 
 }  // namespace
 
@@ -97,7 +31,7 @@ RenderStats summarize(const std::vector<PixelResult>& pixels)
   s.rays = pixels.size();
   double evals = 0, iters = 0;
   for (const PixelResult& p : pixels) {
-    s.hits += p.status == BC_STATUS_NEWTON || p.status == BC_STATUS_INTERVAL;
+    s.hits += is_hit_status(p.status);
     s.newton_hits += p.status == BC_STATUS_NEWTON;
     s.interval_hits += p.status == BC_STATUS_INTERVAL;
     s.unresolved += p.status == BC_STATUS_UNRESOLVED;
@@ -113,35 +47,96 @@ RenderStats summarize(const std::vector<PixelResult>& pixels)
   return s;
 }
 
-RenderedImage DeviceRenderer::render(const FrameSetup& fs)
+std::vector<uint8_t> rgba8_of(const RenderedImage& img)
 {
-  const RenderParams& p = fs.params;
-  auto t_build = Clock::now();
-  cl_program program = runtime_.program("render_tiles.cl", variant_defines(fs));
-  double build_seconds = seconds_since(t_build);
-  ClKernel kernel;
-  cl_int err = CL_SUCCESS;
-  kernel.h = clCreateKernel(program, "render_tiles", &err);
-  cl_check(err, "clCreateKernel(render_tiles)");
+  std::vector<uint8_t> bytes(img.pixels.size() * 4);
+  for (size_t k = 0; k < img.pixels.size(); ++k) {
+    const float4& c = img.pixels[k].rgba;
+    bytes[4 * k + 0] = srgb8(c.x);
+    bytes[4 * k + 1] = srgb8(c.y);
+    bytes[4 * k + 2] = srgb8(c.z);
+    bytes[4 * k + 3] = 255;  // opaque: the image shows the background
+  }
+  return bytes;
+}
 
-  auto t0 = Clock::now();
-  size_t pixels = static_cast<size_t>(p.width) * p.height;
-  ClBuffer params, nodes, offsets, indices, out;
-  size_t total = 0;
+RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& outputs)
+{
+  // render.k_largest: the ambient grid's path where some cell holds more than K nodes.
+  AmbientRender ambient = render_with_ambient_grid(runtime_, fs);
+  if (ambient.used) {
+    build_options_ = runtime_.last_build_options();
+    if (outputs.gl_image)
+      fail("render.k_largest: the ambient grid's path has no display image output (set render.k_largest to 0)");
+    if (outputs.rgba8) *outputs.rgba8 = rgba8_of(ambient.image);
+    return std::move(ambient.image);
+  }
+  const RenderParams& p = fs.params;
+  const size_t pixels = static_cast<size_t>(p.width) * p.height;
+  const uint32_t count = static_cast<uint32_t>(fs.node_count());
   const char* smaller_image = "render a smaller image (camera.width/height in the scene, or --width/--height)";
+  const char* fewer_nodes = "use fewer nodes (the scene's nodes and nodes_file, or the --particles file)";
   const char* larger_tiles = "use a larger tile (render.tile in the scene, or --tile), fewer or smaller nodes, or a "
                              "smaller image (--width/--height)";
-  make_buffer(runtime_, params, sizeof(RenderParams), &p, "render parameters", "(a fixed size)", total);
-  make_buffer(runtime_, nodes, fs.nodes.size() * sizeof(Node), fs.nodes.data(), "nodes",
-              "use fewer nodes (the scene's nodes and nodes_file, or the --particles file)", total);
-  make_buffer(runtime_, offsets, fs.bins.offset.size() * sizeof(uint32_t), fs.bins.offset.data(), "tile offsets",
-              "use a larger tile (render.tile in the scene, or --tile) or a smaller image (--width/--height)", total);
-  make_buffer(runtime_, indices, fs.bins.node_index.size() * sizeof(uint32_t), fs.bins.node_index.data(),
-              "tile node lists", larger_tiles, total);
-  make_buffer(runtime_, out, pixels * sizeof(PixelResult), nullptr, "pixel results", smaller_image, total);  // pixels >= 1
-  cl_mem args[] = {params.h, nodes.h, offsets.h, indices.h, out.h};
-  for (cl_uint a = 0; a < 5; ++a) cl_check(clSetKernelArg(kernel.h, a, sizeof(cl_mem), &args[a]), "clSetKernelArg");
+  size_t total = 0;
+  ClBuffer params, nodes, colors, host_offsets, host_indices, out;
+  RenderStats stats;
 
+  auto t0 = Clock::now();
+  make_buffer(runtime_, params, sizeof(RenderParams), &p, "render parameters", "(a fixed size)", total);
+  if (fs.device_nodes) {
+    // Camera-relative nodes from the caller's world-space buffer, on the device.
+    make_buffer(runtime_, nodes, size_t(count) * sizeof(Node), nullptr, "camera-relative nodes", fewer_nodes, total,
+                true);
+    if (count) prepare_device_nodes(runtime_, p, params.h, fs.device_nodes->world_nodes, count, fs.camera_position, nodes.h);
+  } else {
+    make_buffer(runtime_, nodes, fs.nodes.size() * sizeof(Node), fs.nodes.data(), "nodes", fewer_nodes, total);
+  }
+  if (fs.device_nodes && fs.device_nodes->colors) {
+    colors.h = fs.device_nodes->colors;
+    clRetainMemObject(colors.h);  // the handle releases its own reference
+  } else {
+    make_buffer(runtime_, colors, fs.node_colors.size() * sizeof(float4), fs.node_colors.data(), "node colours",
+                fewer_nodes, total);
+  }
+  double upload_seconds = seconds_since(t0);
+
+  cl_mem offsets = nullptr, indices = nullptr;
+  DeviceTileBins device_bins;
+  if (fs.binning == Binning::Device || fs.device_nodes) {
+    device_bins = bin_on_device(runtime_, p, params.h, nodes.h, count, total);
+    offsets = device_bins.offsets.h;
+    indices = device_bins.node_index.h;
+    stats.device_binning = true;
+    stats.binning_seconds = device_bins.seconds;
+    stats.tile_entries = device_bins.total;
+    stats.longest_list = device_bins.longest;
+  } else {
+    auto t_up = Clock::now();
+    make_buffer(runtime_, host_offsets, fs.bins.offset.size() * sizeof(uint32_t), fs.bins.offset.data(),
+                "tile offsets", "use a larger tile (render.tile in the scene, or --tile) or a smaller image "
+                "(--width/--height)", total);
+    make_buffer(runtime_, host_indices, fs.bins.node_index.size() * sizeof(uint32_t), fs.bins.node_index.data(),
+                "tile node lists", larger_tiles, total);
+    upload_seconds += seconds_since(t_up);
+    offsets = host_offsets.h;
+    indices = host_indices.h;
+    stats.binning_seconds = fs.binning_seconds;
+    stats.tile_entries = fs.bins.node_index.size();
+    for (size_t t = 0; t + 1 < fs.bins.offset.size(); ++t)
+      stats.longest_list = std::max(stats.longest_list, fs.bins.offset[t + 1] - fs.bins.offset[t]);
+  }
+
+  auto t_build = Clock::now();
+  cl_program program = runtime_.program("render_tiles.cl", variant_defines(fs, stats.longest_list));
+  build_options_ = runtime_.last_build_options();
+  double build_seconds = seconds_since(t_build);
+  ClKernel kernel = make_kernel(program, "render_tiles");
+
+  auto t_render = Clock::now();
+  make_buffer(runtime_, out, pixels * sizeof(PixelResult), nullptr, "pixel results", smaller_image, total, true);
+  cl_mem args[] = {params.h, nodes.h, offsets, indices, colors.h, out.h};
+  for (cl_uint a = 0; a < 6; ++a) set_arg(kernel.h, a, args[a]);
   size_t ts = static_cast<size_t>(p.tile_size);
   bool tile_groups = ts * ts <= runtime_.max_work_group_size();
   for (int row = 0; row < p.tiles_y; row += kTileRowsPerDispatch) {
@@ -153,24 +148,68 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs)
                                     nullptr, nullptr),
              "clEnqueueNDRangeKernel(render_tiles)");
   }
+
   RenderedImage img;
   img.width = p.width;
   img.height = p.height;
-  img.pixels.resize(pixels);
-  cl_check(clEnqueueReadBuffer(runtime_.queue(), out.h, CL_TRUE, 0, pixels * sizeof(PixelResult), img.pixels.data(), 0,
-                               nullptr, nullptr),
-           "clEnqueueReadBuffer(pixel results)");
-  double kernel_seconds = seconds_since(t0);
-  img.stats = summarize(img.pixels);
-  img.stats.kernel_seconds = kernel_seconds;
-  img.stats.build_seconds = build_seconds;
-  img.stats.binning_seconds = fs.binning_seconds;
-  img.stats.tile_entries = fs.bins.node_index.size();
+  if (outputs.rgba8 || outputs.gl_image) {
+    ClBuffer boundary;
+    const auto& table = srgb8_boundaries();
+    make_buffer(runtime_, boundary, sizeof table, table.data(), "sRGB code boundaries", "(a fixed size)", total);
+    if (outputs.rgba8) {
+      ClBuffer packed;
+      make_buffer(runtime_, packed, pixels * 4, nullptr, "8-bit RGBA image", smaller_image, total);
+      ClKernel pack = make_kernel(program, "pack_rgba8");
+      set_arg(pack.h, 0, out.h);
+      set_arg(pack.h, 1, boundary.h);
+      set_arg(pack.h, 2, static_cast<cl_uint>(pixels));
+      set_arg(pack.h, 3, packed.h);
+      enqueue_1d(runtime_, pack.h, pixels, 0, "pack_rgba8");
+      outputs.rgba8->resize(pixels * 4);
+      cl_check(clEnqueueReadBuffer(runtime_.queue(), packed.h, CL_TRUE, 0, pixels * 4, outputs.rgba8->data(), 0,
+                                   nullptr, nullptr),
+               "clEnqueueReadBuffer(8-bit RGBA image)");
+    }
+    if (outputs.gl_image) {
+      ClKernel write = make_kernel(runtime_.program("display_image.cl", {}), "write_display_image");
+      set_arg(write.h, 0, out.h);
+      set_arg(write.h, 1, boundary.h);
+      set_arg(write.h, 2, static_cast<cl_int>(p.width));
+      set_arg(write.h, 3, static_cast<cl_int>(p.height));
+      set_arg(write.h, 4, outputs.gl_image);
+      size_t global[2] = {static_cast<size_t>(p.width), static_cast<size_t>(p.height)};
+      cl_check(clEnqueueNDRangeKernel(runtime_.queue(), write.h, 2, nullptr, global, nullptr, 0, nullptr, nullptr),
+               "clEnqueueNDRangeKernel(write_display_image)");
+      cl_check(clFinish(runtime_.queue()), "clFinish(display image)");
+    }
+  }
+  if (outputs.read_pixels) {
+    img.pixels.resize(pixels);
+    cl_check(clEnqueueReadBuffer(runtime_.queue(), out.h, CL_TRUE, 0, pixels * sizeof(PixelResult),
+                                 img.pixels.data(), 0, nullptr, nullptr),
+             "clEnqueueReadBuffer(pixel results)");
+  } else {
+    cl_check(clFinish(runtime_.queue()), "clFinish(render)");
+  }
+  double render_seconds = seconds_since(t_render);
+  RenderStats counted = summarize(img.pixels);
+  counted.rays = pixels;
+  counted.binning_seconds = stats.binning_seconds;
+  counted.device_binning = stats.device_binning;
+  counted.tile_entries = stats.tile_entries;
+  counted.longest_list = stats.longest_list;
+  counted.kernel_seconds = upload_seconds + render_seconds;
+  counted.build_seconds = build_seconds;
+  counted.ambient_build_seconds = ambient.grid_seconds;
+  counted.ambient_summary = ambient.summary;
+  img.stats = counted;
   return img;
 }
 
 ReferenceImage render_reference(const FrameSetup& fs, Precision precision, bool brute_force, int threads)
 {
+  if (fs.device_nodes)
+    fail("host reference: the frame's nodes live on the device (DeviceNodes); the reference needs them on the host");
   const RenderParams& p = fs.params;
   ReferenceImage ref;
   ref.image.width = p.width;
@@ -180,7 +219,10 @@ ReferenceImage render_reference(const FrameSetup& fs, Precision precision, bool 
   ref.depth.resize(pixels);
   // Brute force still needs the order the ray math relies on: front to back by the depth
   // where each support begins.
-  std::vector<uint32_t> all = depth_order(p, fs.nodes64);
+  std::vector<uint32_t> all = brute_force ? depth_order(p, fs.nodes64) : std::vector<uint32_t>{};
+  TileBins host_bins;  // a frame prepared for device binning: the same lists, built here
+  const TileBins& bins = fs.bins.offset.empty() && !brute_force ? (host_bins = bin_nodes(p, fs.nodes64)) : fs.bins;
+  const bool colored = !fs.node_colors.empty();
 
   auto t0 = Clock::now();
   auto work = [&](int first_row, int step) {
@@ -190,13 +232,12 @@ ReferenceImage render_reference(const FrameSetup& fs, Precision precision, bool 
         uint32_t count = static_cast<uint32_t>(all.size());
         if (!brute_force) {
           size_t tile = static_cast<size_t>(j / p.tile_size) * p.tiles_x + i / p.tile_size;
-          list = fs.bins.node_index.data() + fs.bins.offset[tile];
-          count = fs.bins.offset[tile + 1] - fs.bins.offset[tile];
+          list = bins.node_index.data() + bins.offset[tile];
+          count = bins.offset[tile + 1] - bins.offset[tile];
         }
         size_t k = static_cast<size_t>(j) * p.width + i;
         PixelResult& px = ref.image.pixels[k];
-        auto fill = [&](const auto& r, const auto& color, const auto& dir) {
-          (void)dir;
+        auto fill = [&](const auto& r, const auto& color) {
           px.rgba = {static_cast<float>(color.x), static_cast<float>(color.y), static_cast<float>(color.z),
                      static_cast<float>(color.w)};
           px.normal_depth = {static_cast<float>(r.normal.x), static_cast<float>(r.normal.y),
@@ -207,14 +248,21 @@ ReferenceImage render_reference(const FrameSetup& fs, Precision precision, bool 
           px.flags = r.flags;
           ref.depth[k] = r.t;
         };
+        // The surface colour: the material's, or the nodes' blend at the hit (node_color.h).
         if (precision == Precision::Double) {
           cpu64::vec3r dir = cpu64::camera_ray(&p, i, j);
           cpu64::RayResult r = cpu64::trace_ray(&p, fs.nodes64.data(), list, count, dir);
-          fill(r, cpu64::shade(&p, r, dir), dir);
+          cpu64::vec3r base(p.base_color.x, p.base_color.y, p.base_color.z);
+          if (colored && is_hit_status(static_cast<uint32_t>(r.status)))
+            base = cpu64::node_color_at(&p, fs.nodes64.data(), fs.node_colors.data(), list, count, r.t * dir, base);
+          fill(r, cpu64::shade_surface(&p, r, dir, base));
         } else {
           cpu32::vec3r dir = cpu32::camera_ray(&p, i, j);
           cpu32::RayResult r = cpu32::trace_ray(&p, fs.nodes.data(), list, count, dir);
-          fill(r, cpu32::shade(&p, r, dir), dir);
+          cpu32::vec3r base(p.base_color.x, p.base_color.y, p.base_color.z);
+          if (colored && is_hit_status(static_cast<uint32_t>(r.status)))
+            base = cpu32::node_color_at(&p, fs.nodes.data(), fs.node_colors.data(), list, count, r.t * dir, base);
+          fill(r, cpu32::shade_surface(&p, r, dir, base));
         }
       }
   };
@@ -225,6 +273,8 @@ ReferenceImage render_reference(const FrameSetup& fs, Precision precision, bool 
   for (auto& th : pool) th.join();
   ref.image.stats = summarize(ref.image.pixels);
   ref.image.stats.kernel_seconds = seconds_since(t0);
+  ref.image.stats.binning_seconds = fs.binning_seconds;
+  ref.image.stats.tile_entries = bins.node_index.size();
   return ref;
 }
 

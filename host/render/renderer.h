@@ -1,6 +1,7 @@
 #pragma once
 // Renders a prepared frame on the OpenCL device, or with the host reference (the same
-// ray math compiled as C++), into per-pixel results.
+// ray math compiled as C++), into per-pixel results and, for display, 8-bit sRGB.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -11,12 +12,18 @@ namespace bc {
 
 struct RenderStats {
   double binning_seconds = 0;
-  double kernel_seconds = 0;  // dispatch to results on the host, build excluded
+  bool device_binning = false;  // the lists were built on the device (binning_seconds is its time)
+  double kernel_seconds = 0;  // uploads, render and read-back, build and binning excluded
   double build_seconds = 0;
   size_t rays = 0, hits = 0, newton_hits = 0, interval_hits = 0, unresolved = 0;
   size_t fell_back = 0, streamed = 0;
   double mean_evaluations = 0, mean_iterations = 0;
   size_t tile_entries = 0;
+  uint32_t longest_list = 0;
+  // render.k_largest > 0 (render/ambient_render.h): the grid's build, or its count pass alone
+  // when no cell needed it, and its line for the log ("" when k_largest = 0).
+  double ambient_build_seconds = 0;
+  std::string ambient_summary;
 };
 
 struct RenderedImage {
@@ -28,25 +35,45 @@ struct RenderedImage {
 // Counts statuses, fallbacks and evaluations.
 RenderStats summarize(const std::vector<PixelResult>& pixels);
 
+// What a device render delivers besides (or instead of) the per-pixel results.
+struct RenderOutputs {
+  bool read_pixels = true;  // PixelResults into RenderedImage::pixels (and the stats counted from them)
+  // 8-bit sRGB RGBA, opaque, row-major, top row first: byte for byte what `render -o x.png`
+  // writes (one encoding, cl_kernels/color_encoding.h). Only these bytes come back.
+  std::vector<uint8_t>* rgba8 = nullptr;
+  // A CL image on the renderer's context, CL_RGBA / CL_UNORM_INT8 (a GL_RGBA8 texture from
+  // clCreateFromGLTexture, acquired by the caller): gets the same sRGB bytes, never leaving
+  // the device. width x height of the frame.
+  cl_mem gl_image = nullptr;
+};
+
 class DeviceRenderer {
  public:
   explicit DeviceRenderer(ClRuntime& runtime) : runtime_(runtime) {}
-  RenderedImage render(const FrameSetup& frame);
-  const std::string& build_options() const { return runtime_.last_build_options(); }
+  // Bins on the device when frame.binning is Device or its nodes are on the device.
+  RenderedImage render(const FrameSetup& frame, const RenderOutputs& outputs = {});
+  // The render variant's build options (the -D defines) of the last render, for the log.
+  const std::string& build_options() const { return build_options_; }
+  ClRuntime& runtime() const { return runtime_; }
 
  private:
   ClRuntime& runtime_;
+  std::string build_options_;
 };
 
 enum class Precision { Float, Double };
 
 // The host reference. brute_force: every node for every ray (also checks the binning);
-// otherwise the tile lists, exactly as the device sees them.
+// otherwise the tile lists, exactly as the device sees them (host-binned when the frame was
+// prepared for device binning). Frames of device nodes have no host copy: it fails.
 struct ReferenceImage {
   RenderedImage image;
   std::vector<double> depth;  // t in the reference's precision
 };
 ReferenceImage render_reference(const FrameSetup& frame, Precision precision, bool brute_force = true,
                                 int threads = 2);
+
+// The 8-bit sRGB RGBA bytes of an image's shaded colours, as the PNG writer and pack_rgba8.
+std::vector<uint8_t> rgba8_of(const RenderedImage& image);
 
 }  // namespace bc

@@ -161,13 +161,29 @@ void parse_lights(const json& j, const Where& w, std::vector<Light>& lights)
 
 void parse_material(const json& j, const Where& w, Material& m)
 {
-  check_keys(j, w, {"color", "ambient", "specular", "shininess"});
+  check_keys(j, w, {"color", "ambient", "specular", "shininess", "color_by", "color_range", "colormap"});
   if (j.contains("color")) m.color = color(j["color"], w.at("color"));
   if (j.contains("ambient")) m.ambient = color(j["ambient"], w.at("ambient"));
   if (j.contains("specular")) m.specular = number(j["specular"], w.at("specular"));
   if (j.contains("shininess")) m.shininess = number(j["shininess"], w.at("shininess"));
   if (m.specular < 0) bad(w.at("specular"), "must be >= 0");
   if (m.shininess < 1) bad(w.at("shininess"), "must be >= 1");
+  if (j.contains("color_by")) {
+    m.color_by = text_value(j["color_by"], w.at("color_by"));
+    if (m.color_by != "velocity") bad(w.at("color_by"), "'", m.color_by, "' is not a colouring (expected \"velocity\")");
+  }
+  if (j.contains("color_range")) {
+    const json& r = j["color_range"];
+    if (!r.is_array() || r.size() != 2) bad(w.at("color_range"), "expected [LO, HI]");
+    double lo = number(r[0], w.at("color_range").index(0)), hi = number(r[1], w.at("color_range").index(1));
+    if (!(hi > lo)) bad(w.at("color_range"), "HI ", hi, " must be greater than LO ", lo);
+    m.color_range = {lo, hi};
+  }
+  if (j.contains("colormap")) {
+    m.colormap = text_value(j["colormap"], w.at("colormap"));
+    if (m.colormap != "viridis" && m.colormap != "gray")
+      bad(w.at("colormap"), "'", m.colormap, "' is not a colormap (expected viridis or gray)");
+  }
 }
 
 void parse_background(const json& j, const Where& w, Background& b)
@@ -179,19 +195,24 @@ void parse_background(const json& j, const Where& w, Background& b)
 
 void parse_render(const json& j, const Where& w, RenderSettings& r)
 {
-  check_keys(j, w, {"tile", "method", "newton_tolerance", "hit_tolerance", "max_iterations", "interval_budget"});
+  check_keys(j, w, {"tile", "method", "newton_tolerance", "hit_tolerance", "max_iterations", "interval_budget",
+                    "k_largest", "ambient_resolution"});
   if (j.contains("tile")) r.tile_size = integer(j["tile"], w.at("tile"));
   if (j.contains("method")) r.method = parse_method_name(text_value(j["method"], w.at("method")), w.file + ": render.method");
   if (j.contains("newton_tolerance")) r.newton_tolerance = number(j["newton_tolerance"], w.at("newton_tolerance"));
   if (j.contains("hit_tolerance")) r.hit_tolerance = number(j["hit_tolerance"], w.at("hit_tolerance"));
   if (j.contains("max_iterations")) r.max_newton_iterations = integer(j["max_iterations"], w.at("max_iterations"));
   if (j.contains("interval_budget")) r.interval_budget = integer(j["interval_budget"], w.at("interval_budget"));
+  if (j.contains("k_largest")) r.k_largest = integer(j["k_largest"], w.at("k_largest"));
+  if (j.contains("ambient_resolution"))
+    r.ambient_resolution = integer(j["ambient_resolution"], w.at("ambient_resolution"));
 }
 
 // In camera space (x right, y up, z towards the viewer): a key light above left, a fill.
 // "nodes_file": {"path": ..., "radius": R, "strength": s}: the particles of a file, appended as nodes.
-void parse_nodes_file(const json& j, const Where& w, std::vector<SceneNode>& nodes)
+void parse_nodes_file(const json& j, const Where& w, Scene& scene)
 {
+  std::vector<SceneNode>& nodes = scene.nodes;
   check_keys(j, w, {"path", "radius", "strength"});
   if (!j.contains("path")) bad(w.at("path"), "missing (the particle file, relative to the scene file's folder)");
   std::string rel = text_value(j["path"], w.at("path"));
@@ -212,7 +233,9 @@ void parse_nodes_file(const json& j, const Where& w, std::vector<SceneNode>& nod
   }
   if (nodes.size() + particles.positions.size() > kMaxNodes)
     bad(w, nodes.size(), " nodes and ", particles.positions.size(), " particles exceed the limit of ", kMaxNodes, " nodes");
+  size_t before = nodes.size();
   append_particles(nodes, particles, radius, strength, w.file + ": " + w.at("radius").path);
+  append_particle_velocities(scene, particles, before);
 }
 
 std::vector<Light> default_lights()
@@ -304,7 +327,8 @@ Scene parse_scene(const std::string& text, const std::string& source)
   if (doc.contains("field")) parse_field(doc["field"], top.at("field"), scene.field);
   if (!doc.contains("nodes") && !has_file) bad(top.at("nodes"), "missing (an empty list [] renders the background)");
   if (doc.contains("nodes")) parse_nodes(doc["nodes"], top.at("nodes"), scene.nodes);
-  if (has_file) parse_nodes_file(doc["nodes_file"], top.at("nodes_file"), scene.nodes);
+  if (!scene.nodes.empty()) scene.velocity_source = source + ": nodes (given inline, without velocities)";
+  if (has_file) parse_nodes_file(doc["nodes_file"], top.at("nodes_file"), scene);
   if (!doc.contains("camera")) {  // nodes_file without a camera: one that frames the nodes
     if (scene.nodes.empty()) bad(top.at("camera"), "missing, and there are no nodes to frame (nodes_file has no particles)");
     scene.camera = frame_nodes(scene.nodes);
@@ -350,6 +374,13 @@ void validate_scene(const Scene& s)
     fail(f, ": render.max_iterations: ", r.max_newton_iterations, " is outside 1..1000");
   if (r.interval_budget < 1 || r.interval_budget > 1000000)
     fail(f, ": render.interval_budget: ", r.interval_budget, " is outside 1..1000000");
+  if (r.k_largest < 0 || r.k_largest > kMaxKLargest)
+    fail(f, ": render.k_largest: ", r.k_largest, " is outside 0..", kMaxKLargest, " (0: every term exactly)");
+  if (r.ambient_resolution < 1 || r.ambient_resolution > kMaxAmbientResolution)
+    fail(f, ": render.ambient_resolution: ", r.ambient_resolution, " is outside 1..", kMaxAmbientResolution);
+  if (r.k_largest > 0 && s.field.mode == BC_MODE_RATIO)
+    fail(f, ": render.k_largest: the ambient grid approximates sum mode (and sph) only, not field.mode ratio; "
+         "set render.k_largest to 0");
   for (size_t i = 0; i < s.nodes.size(); ++i) {
     const SceneNode& n = s.nodes[i];
     if (!(std::isfinite(n.centre.x) && std::isfinite(n.centre.y) && std::isfinite(n.centre.z)))
@@ -386,6 +417,17 @@ void append_particles(std::vector<SceneNode>& nodes, const ParticleSet& particle
                      particles.strength.empty() ? strength : particles.strength[i]});
 }
 
+void append_particle_velocities(Scene& scene, const ParticleSet& particles, size_t nodes_before)
+{
+  if (!scene.velocity_source.empty()) return;  // some earlier node has none: none has a full set
+  if (particles.velocity.empty() || scene.node_velocity.size() != nodes_before) {
+    scene.velocity_source = particles.velocity.empty() ? particles.source : scene.source;
+    scene.node_velocity.clear();
+    return;
+  }
+  scene.node_velocity.insert(scene.node_velocity.end(), particles.velocity.begin(), particles.velocity.end());
+}
+
 Scene particle_scene(const ParticleSet& particles, std::optional<double> radius, double strength)
 {
   Scene s;
@@ -395,6 +437,7 @@ Scene particle_scene(const ParticleSet& particles, std::optional<double> radius,
   s.field.threshold = 0.5;
   s.lights = default_lights();
   append_particles(s.nodes, particles, radius, strength, "--radius");
+  append_particle_velocities(s, particles, 0);
   if (s.nodes.empty()) fail(particles.source, ": no particles to render");
   s.camera = frame_nodes(s.nodes);
   validate_scene(s);

@@ -3,6 +3,7 @@
 // Format: docs/scene-format.md.
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -41,6 +42,11 @@ struct Material {
   glm::dvec3 ambient{0.12, 0.13, 0.16};
   double specular = 0.35;
   double shininess = 48;
+  // Per-node colour (docs/scene-format.md): "" (the colour above) or "velocity" (speed through
+  // the colormap over color_range, [min, max] of the speeds when not given).
+  std::string color_by;
+  std::optional<std::pair<double, double>> color_range;
+  std::string colormap = "viridis";
 };
 
 struct Background {
@@ -55,6 +61,8 @@ struct RenderSettings {
   double hit_tolerance = 1e-5;      // relative to the median node radius
   int max_newton_iterations = 16;
   int interval_budget = 2048;       // bound evaluations per ray
+  int k_largest = 0;                // > 0: K largest terms exactly, the rest from the ambient grid
+  int ambient_resolution = 64;      // the ambient grid's cells along its longest axis
 };
 
 struct Scene {
@@ -67,6 +75,10 @@ struct Scene {
   Material material;
   Background background;
   RenderSettings render;
+  // One velocity per node when every node came from particle files with velocities, else
+  // empty; velocity_source names where nodes without one came from (messages).
+  std::vector<glm::dvec3> node_velocity;
+  std::string velocity_source;
 };
 
 // Limits that refuse absurd inputs before anything is allocated.
@@ -78,11 +90,19 @@ inline constexpr size_t kMaxNodes = 50'000'000;
 // kMinNodeRadius..kMaxNodeExtent.
 inline constexpr double kMinNodeRadius = 1e-18;
 inline constexpr double kMaxNodeExtent = 1e18;
+// render.k_largest and render.ambient_resolution (render/ambient_grid.h).
+inline constexpr int kMaxKLargest = 64;
+inline constexpr int kMaxAmbientResolution = 1024;
 
 Scene load_scene(const std::string& path);
 Scene parse_scene(const std::string& text, const std::string& source);
 
 struct ParticleSet;  // io/particle_reader.h
+
+// Keeps scene.node_velocity one per node after particles were appended: their velocities
+// when every node so far has one, else empty with velocity_source naming the first source
+// without (where: inline nodes or a file).
+void append_particle_velocities(Scene& scene, const ParticleSet& particles, size_t nodes_before);
 
 // Appends particles as nodes: each takes the file's own radius / strength where it has them,
 // else `radius` / `strength`. Fails naming `where` when neither gives a radius, or when a

@@ -44,7 +44,9 @@ std::string scene_to_json(const Scene& s)
                    {"newton_tolerance", rs.newton_tolerance},
                    {"hit_tolerance", rs.hit_tolerance},
                    {"max_iterations", rs.max_newton_iterations},
-                   {"interval_budget", rs.interval_budget}};
+                   {"interval_budget", rs.interval_budget},
+                   {"k_largest", rs.k_largest},
+                   {"ambient_resolution", rs.ambient_resolution}};
   // One line per section, nodes last and one per line, so a large scene stays readable
   // and diffable.
   std::string out = "{\n";

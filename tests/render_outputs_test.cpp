@@ -1,0 +1,139 @@
+// The display outputs of DeviceRenderer::render: 8-bit sRGB RGBA packed on the device (the
+// viewer's pixel-buffer path) must be the PNG's bytes, from image_output and from the CLI;
+// the image write (the GL-interop path, tested on a plain CL image: PoCL has no GL sharing)
+// must hold the same bytes.
+#include <OpenImageIO/imageio.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "cli_runner.h"
+#include "io/image_output.h"
+#include "render/device_buffers.h"
+#include "render/srgb_encoding.h"
+#include "scene/scene_writer.h"
+#include "test_support.h"
+
+namespace bc::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<uint8_t> read_png(const std::string& path)
+{
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw std::runtime_error("cannot open " + path);
+  const OIIO::ImageSpec& spec = in->spec();
+  std::vector<uint8_t> bytes(size_t(spec.width) * spec.height * spec.nchannels);
+  if (spec.nchannels != 4 || !in->read_image(0, 0, 0, 4, OIIO::TypeDesc::UINT8, bytes.data()))
+    throw std::runtime_error("cannot read " + path + " as RGBA8");
+  return bytes;
+}
+
+Scene output_scene()
+{
+  Scene s = load_scene(std::string(BLOBCAST_SOURCE_DIR) + "/data/default.json");
+  s.camera.width = 64;
+  s.camera.height = 48;
+  return s;
+}
+
+size_t count_differences(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b)
+{
+  if (a.size() != b.size()) return std::max(a.size(), b.size());
+  size_t d = 0;
+  for (size_t k = 0; k < a.size(); ++k) d += a[k] != b[k];
+  return d;
+}
+
+TEST(RenderOutputs, Rgba8EqualsThePngBytes)
+{
+  Scene scene = output_scene();
+  DeviceRenderer renderer(runtime());
+  std::vector<uint8_t> rgba8;
+  RenderOutputs outputs;
+  outputs.rgba8 = &rgba8;
+  RenderedImage img = renderer.render(prepare_frame(scene, Binning::Device), outputs);
+  ASSERT_EQ(rgba8.size(), img.pixels.size() * 4);
+  ASSERT_GT(img.stats.hits, img.pixels.size() / 10);
+  ASSERT_LT(img.stats.hits, img.pixels.size() - img.pixels.size() / 10);
+
+  fs::path dir = fs::path(BLOBCAST_TEST_OUTPUT_DIR) / "render_outputs";
+  fs::create_directories(dir);
+  write_image((dir / "written.png").string(), img);
+  EXPECT_EQ(count_differences(rgba8, read_png((dir / "written.png").string())), 0u) << "image_output's PNG";
+
+  write_scene(scene, (dir / "scene.json").string());
+  CliRun run = run_blobcast_logged("render " + (dir / "scene.json").string() + " -o " + (dir / "cli.png").string(),
+                                   dir / "cli.log");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("binning: device"), std::string::npos) << run.output;
+  EXPECT_EQ(count_differences(rgba8, read_png((dir / "cli.png").string())), 0u) << "render -o x.png";
+
+  // Only the bytes: no pixel results read back, the same bytes.
+  std::vector<uint8_t> only;
+  RenderOutputs bytes_only;
+  bytes_only.read_pixels = false;
+  bytes_only.rgba8 = &only;
+  RenderedImage none = renderer.render(prepare_frame(scene, Binning::Device), bytes_only);
+  EXPECT_TRUE(none.pixels.empty());
+  EXPECT_EQ(count_differences(rgba8, only), 0u);
+}
+
+TEST(RenderOutputs, ImageWriteMatchesRgba8)
+{
+  Scene scene = output_scene();
+  FrameSetup frame = prepare_frame(scene, Binning::Device);
+  ClRuntime& rt = runtime();
+  cl_image_format format = {CL_RGBA, CL_UNORM_INT8};
+  cl_image_desc desc{};
+  desc.image_type = CL_MEM_OBJECT_IMAGE2D;
+  desc.image_width = size_t(scene.camera.width);
+  desc.image_height = size_t(scene.camera.height);
+  cl_int err = CL_SUCCESS;
+  ClBuffer image;  // clReleaseMemObject releases images too
+  image.h = clCreateImage(rt.context(), CL_MEM_READ_WRITE, &format, &desc, nullptr, &err);
+  ASSERT_EQ(err, CL_SUCCESS) << cl_error_name(err);
+
+  DeviceRenderer renderer(rt);
+  std::vector<uint8_t> rgba8;
+  RenderOutputs outputs;
+  outputs.read_pixels = false;
+  outputs.rgba8 = &rgba8;
+  outputs.gl_image = image.h;
+  renderer.render(frame, outputs);
+  std::vector<uint8_t> texels(rgba8.size(), 0);
+  size_t origin[3] = {0, 0, 0}, region[3] = {desc.image_width, desc.image_height, 1};
+  ASSERT_EQ(clEnqueueReadImage(rt.queue(), image.h, CL_TRUE, origin, region, 0, 0, texels.data(), 0, nullptr, nullptr),
+            CL_SUCCESS);
+  ASSERT_FALSE(rgba8.empty());
+  EXPECT_EQ(count_differences(rgba8, texels), 0u);
+}
+
+// The boundaries reproduce round(255 * sRGB(x)) of the formula in double, away from the
+// rounding points themselves (where float and double may fall either side).
+TEST(SrgbEncoding, MatchesTheFormula)
+{
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-0.1f, 1.1f);
+  int checked = 0, wrong = 0;
+  for (int n = 0; n < 200000; ++n) {
+    float x = n < 1000 ? float(n) / 999 : u(rng);
+    double c = std::clamp(double(x), 0.0, 1.0);
+    double s = 255 * (c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055);
+    if (std::fabs(s - std::floor(s) - 0.5) < 1e-4) continue;
+    ++checked;
+    wrong += srgb8(x) != static_cast<uint8_t>(std::lround(s));
+  }
+  EXPECT_GT(checked, 190000);
+  EXPECT_EQ(wrong, 0);
+  EXPECT_EQ(srgb8(-1.0f), 0);
+  EXPECT_EQ(srgb8(0.0f), 0);
+  EXPECT_EQ(srgb8(1.0f), 255);
+  EXPECT_EQ(srgb8(7.0f), 255);
+  EXPECT_EQ(srgb8(std::nanf("")), 0);
+}
+
+}  // namespace
+}  // namespace bc::test

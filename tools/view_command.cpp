@@ -1,0 +1,187 @@
+#include "view_command.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <optional>
+
+#include "core/error.h"
+#include "io/particle_reader.h"
+#include "render/frame_setup.h"
+#include "scene/scene.h"
+#include "view/event_script.h"
+#include "view/view_simulations.h"
+#include "view/view_window.h"
+
+namespace bc {
+namespace {
+
+const char* kViewUsage =
+    "usage: blobcast view SCENE.json | PARTICLES | --sim tank|blend [options]   a window (docs/viewer.md)\n"
+    "  SCENE.json              a scene file; any other extension (.vtk .bgeo .ply .xyz .csv) is read as\n"
+    "                          particles, as render --particles (with --radius R, --strength S)\n"
+    "  --width N, --height N   window size (default: the scene camera's width and height)\n"
+    "  --method M              the dial's starting method: newton | newton+interval | interval\n"
+    "  --newton-tolerance X    the dial's starting Newton tolerance\n"
+    "  --device NAME|INDEX     OpenCL device (also $BLOBCAST_DEVICE)\n"
+    "  --binning B             device (default) or host: where the tile lists are built, as render\n"
+    "  --display auto|pixel-buffer|gl-interop  auto: gl-interop where the device offers\n"
+    "                          cl_khr_gl_sharing, else the pixel-buffer upload; pixel-buffer: always the\n"
+    "                          upload; gl-interop: try the shared context even where the extension is\n"
+    "                          not listed (falls back, saying why)\n"
+    "  --frames N              render N frames, then exit (headless runs: xvfb-run -a blobcast view ...)\n"
+    "  --screenshot OUT.png    with --frames: save the last frame's framebuffer\n"
+    "  --events FILE|TEXT      scripted input, lines like 'frame 3 drag left 100 100 160 100',\n"
+    "                          'frame 5 key M', 'frame 6 scroll -2', 'frame 7 wait PATH' (';' separates)\n"
+    "  --save-dir DIR          where S saves view_NNNN.png and view_NNNN.json (default .)\n"
+    "  --no-overlay            start with the overlay hidden (H toggles it)\n"
+    "  --continuous            render every frame, also when nothing changes (timing)\n"
+    "  --sim tank|blend        show a simulation instead of a file (docs/simulation.md): the SPH tank\n"
+    "                          (--preset small | 10k) or the three-node blend; P pause, N one step,\n"
+    "                          Backspace or Home reset\n"
+    "mouse: left drag orbits, right or middle drag pans, the wheel zooms.\n"
+    "keys: M / shift+M method, - / = resolution scale, T / shift+T Newton tolerance x10 / /10,\n"
+    "      K / shift+K render.k_largest, F preview while moving on/off, H overlay, R reload the scene\n"
+    "      and kernels, S save a screenshot and the camera as a scene, Q or Esc quit.\n";
+
+struct Parser {
+  const std::vector<std::string>& a;
+  size_t i = 0;
+  bool done() const { return i >= a.size(); }
+  const std::string& next() { return a[i++]; }
+  const std::string& value(const std::string& opt)
+  {
+    if (done()) fail("view: ", opt, ": missing value");
+    return next();
+  }
+  double number(const std::string& opt)
+  {
+    const std::string& v = value(opt);
+    char* end = nullptr;
+    double x = std::strtod(v.c_str(), &end);
+    if (v.empty() || *end) fail("view: ", opt, ": '", v, "' is not a number");
+    return x;
+  }
+  int integer(const std::string& opt, int lo, int hi)
+  {
+    const std::string& v = value(opt);
+    char* end = nullptr;
+    long x = std::strtol(v.c_str(), &end, 10);
+    if (v.empty() || *end || x < lo || x > hi) fail("view: ", opt, ": '", v, "' is not an integer in ", lo, "..", hi);
+    return static_cast<int>(x);
+  }
+};
+
+bool is_scene_file(const std::string& path)
+{
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".json";
+}
+
+}  // namespace
+
+int run_view_command(const std::vector<std::string>& args)
+{
+  ViewOptions opt;
+  std::string input, particles_path;
+  std::optional<double> radius, strength, newton_tolerance;
+  std::optional<int> method;
+  std::string events_arg, sim_name, preset;
+  Parser p{args};
+  while (!p.done()) {
+    std::string a = p.next();
+    if (a == "--help" || a == "-h") {
+      std::fputs(kViewUsage, stdout);
+      return 0;
+    } else if (a == "--width") {
+      opt.width = p.integer(a, 1, kMaxImageSide);
+    } else if (a == "--height") {
+      opt.height = p.integer(a, 1, kMaxImageSide);
+    } else if (a == "--method") {
+      method = parse_method_name(p.value(a), "--method");
+    } else if (a == "--newton-tolerance") {
+      newton_tolerance = p.number(a);
+      if (!(*newton_tolerance > 0) || *newton_tolerance > 1) fail("view: --newton-tolerance must be in (0, 1]");
+    } else if (a == "--binning") {
+      opt.binning = parse_binning_name(p.value(a), a);
+    } else if (a == "--device") {
+      opt.device = p.value(a);
+    } else if (a == "--display") {
+      opt.display = p.value(a);
+      if (opt.display != "auto" && opt.display != "pixel-buffer" && opt.display != "gl-interop")
+        fail("view: --display: '", opt.display, "' is not auto, pixel-buffer or gl-interop");
+    } else if (a == "--frames") {
+      opt.frames = p.integer(a, 1, 1000000);
+    } else if (a == "--screenshot") {
+      opt.screenshot = p.value(a);
+    } else if (a == "--events") {
+      events_arg = p.value(a);
+    } else if (a == "--save-dir") {
+      opt.save_dir = p.value(a);
+    } else if (a == "--no-overlay") {
+      opt.overlay = false;
+    } else if (a == "--continuous") {
+      opt.continuous = true;
+    } else if (a == "--sim") {
+      sim_name = p.value(a);
+    } else if (a == "--preset") {
+      preset = p.value(a);
+    } else if (a == "--particles") {
+      particles_path = p.value(a);
+    } else if (a == "--radius") {
+      radius = p.number(a);
+    } else if (a == "--strength") {
+      strength = p.number(a);
+    } else if (!a.empty() && a[0] == '-') {
+      fail("view: unknown option '", a, "' (see blobcast view --help)");
+    } else if (input.empty()) {
+      input = a;
+    } else {
+      fail("view: more than one input given ('", input, "' and '", a, "')");
+    }
+  }
+  if (!sim_name.empty() && (!input.empty() || !particles_path.empty()))
+    fail("view: --sim renders the simulation's own particles: give no scene or particle file with it");
+  if (sim_name.empty() && !preset.empty()) fail("view: --preset needs --sim tank");
+  if (!input.empty() && !particles_path.empty()) fail("view: give a scene or --particles, not both");
+  if (!input.empty() && !is_scene_file(input)) std::swap(input, particles_path);
+  if (input.empty() && particles_path.empty() && sim_name.empty())
+    fail("view: no input given: give SCENE.json or a particle file (see blobcast view --help)");
+  if (particles_path.empty() && (radius || strength))
+    fail("view: --radius and --strength are for particle files (in a scene file: nodes_file.radius and .strength)");
+  if (!opt.screenshot.empty()) {
+    if (!opt.frames) fail("view: --screenshot needs --frames N (the frame to capture)");
+    std::string ext = std::filesystem::path(opt.screenshot).extension().string();
+    if (ext != ".png" && ext != ".PNG") fail("view: --screenshot ", opt.screenshot, ": the screenshot is a .png");
+  }
+  if (!std::filesystem::is_directory(opt.save_dir)) fail("view: --save-dir ", opt.save_dir, ": not a folder");
+
+  if (!events_arg.empty()) opt.events = parse_event_script(event_script_text(events_arg), "--events");
+  if (!sim_name.empty()) {
+    SimulationChoice sim = choose_simulation(sim_name, preset);
+    opt.name = "--sim " + sim_name;
+    opt.make_simulation = sim.make;
+    Scene base = sim.scene;
+    opt.load = [=]() {
+      Scene s = base;
+      if (method) s.render.method = *method;
+      if (newton_tolerance) s.render.newton_tolerance = *newton_tolerance;
+      return s;
+    };
+    return run_view(opt);
+  }
+  opt.name = particles_path.empty() ? input : particles_path;
+  opt.load = [=]() {
+    Scene s;
+    if (!particles_path.empty()) s = particle_scene(read_particles(particles_path), radius, strength.value_or(1.0));
+    else s = load_scene(input);
+    if (method) s.render.method = *method;
+    if (newton_tolerance) s.render.newton_tolerance = *newton_tolerance;
+    validate_scene(s);
+    return s;
+  };
+  return run_view(opt);
+}
+
+}  // namespace bc
