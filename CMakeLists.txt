@@ -38,7 +38,8 @@ find_path(GLM_INCLUDE_DIR glm/glm.hpp REQUIRED)
 add_compile_options(-Wall -Wextra -Werror=switch -Werror=return-type)
 
 # Kernel sources, embedded into the binary.
-file(GLOB KERNEL_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cl_kernels/*.h ${CMAKE_SOURCE_DIR}/cl_kernels/*.cl)
+file(GLOB KERNEL_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cl_kernels/*.h ${CMAKE_SOURCE_DIR}/cl_kernels/*.cl
+     ${CMAKE_SOURCE_DIR}/cl_kernels/*.inc)
 set(EMBEDDED ${CMAKE_BINARY_DIR}/generated/kernel_sources_embedded.cpp)
 add_custom_command(
   OUTPUT ${EMBEDDED}

@@ -328,110 +328,24 @@ BC_FN SegmentBound ambient_cell_bound(BC_CONSTANT const RenderParams* p, Ambient
   return f;
 }
 
-/* As refine_bracket, interval_search and newton_solve in ray_math.h, over the cell's field. */
-BC_FN real ambient_refine_bracket(BC_CONSTANT const RenderParams* p, AmbientRayCell* cell, real lo, real hi, int s0)
-{
-  real tol = p->hit_tolerance;
-  real t = BC_REAL(0.5) * (lo + hi);
-  for (int it = 0; it < 64 && hi - lo > tol; ++it) {
-    real g, dg;
-    ambient_cell_field_at(p, cell, t, &g, &dg);
-    if (field_sign(g) == s0) lo = t;
-    else hi = t;
-    real tn = t - g / dg;
-    if (!(tn > lo && tn < hi)) tn = BC_REAL(0.5) * (lo + hi);
-    if (fabs(tn - t) <= BC_REAL(0.25) * tol) return tn;
-    t = tn;
-  }
-  return BC_REAL(0.5) * (lo + hi);
-}
-
-BC_FN int ambient_interval_search(BC_CONSTANT const RenderParams* p, AmbientRayCell* cell, real a0, real b0, int s0,
-                                  int* budget, real* t_root)
-{
-  real stack[BC_INTERVAL_STACK];
-  int top = 0;
-  real a = a0, b = b0;
-  real T = p->threshold;
-  real tol = p->hit_tolerance;
-  for (;;) {
-    if (*budget <= 0) return BC_SEARCH_BUDGET;
-    (*budget)--;
-    SegmentBound f = ambient_cell_bound(p, cell, a, b);
-    int excluded = s0 < 0 ? (f.fhi <= T) : (f.flo > T);
-    if (!excluded) {
-      int monotone = f.dlo > 0 || f.dhi < 0;
-      if (monotone || b - a <= tol || top == BC_INTERVAL_STACK) {
-        real g, dg;
-        ambient_cell_field_at(p, cell, b, &g, &dg);
-        if (field_sign(g) != s0) {
-          *t_root = ambient_refine_bracket(p, cell, a, b, s0);
-          return BC_SEARCH_FOUND;
-        }
-      } else {
-        stack[top++] = b;
-        b = BC_REAL(0.5) * (a + b);
-        continue;
-      }
-    }
-    if (top == 0) return BC_SEARCH_NONE;
-    a = b;
-    b = stack[--top];
-  }
-}
-
-BC_FN int ambient_newton_solve(BC_CONSTANT const RenderParams* p, AmbientRayCell* cell, real t, real A, real B,
-                               uint* iterations, real* root)
-{
-  for (int it = 0; it < p->max_newton_iterations; ++it) {
-    real g, dg;
-    ambient_cell_field_at(p, cell, t, &g, &dg);
-    (*iterations)++;
-    real tn = t - g / dg;
-    if (!(tn >= A && tn <= B)) return 0;
-    if (fabs(tn - t) <= p->newton_tolerance) {
-      *root = tn;
-      return 1;
-    }
-    t = tn;
-  }
-  return 0;
-}
+/* refine_bracket, interval_search and newton_solve (root_finders.inc) over the cell's field. */
+#define BC_RF_STATE AmbientRayCell
+#define BC_RF_FIELD_AT ambient_cell_field_at
+#define BC_RF_BOUND ambient_cell_bound
+#define BC_RF_NAME(x) ambient_##x
+#include "root_finders.inc"
 
 /* The first sign change in the cell's segment [A, B], sign s0 at A: Newton from the entry and
  * the middle, certified as in solve_cluster, else (or with the interval method) the search. */
 BC_FN int ambient_solve_cell(BC_CONSTANT const RenderParams* p, AmbientRayCell* cell, real A, real B, int s0,
                              RayResult* res, real* root)
 {
-  int method = BC_METHOD_OF(p);
-  if (method != BC_METHOD_INTERVAL) {
-    int found = ambient_newton_solve(p, cell, A, A, B, &res->iterations, root);
+  int found = 0;
+  if (BC_METHOD_OF(p) != BC_METHOD_INTERVAL) {
+    found = ambient_newton_solve(p, cell, A, A, B, &res->iterations, root);
     if (!found) found = ambient_newton_solve(p, cell, BC_REAL(0.5) * (A + B), A, B, &res->iterations, root);
-    if (method == BC_METHOD_NEWTON) {
-      if (found) res->status = BC_STATUS_NEWTON;
-      return found ? BC_SEARCH_FOUND : BC_SEARCH_NONE;
-    }
-    if (found) {
-      int budget = p->interval_budget;
-      real tol = p->hit_tolerance;
-      real before = *root - tol, unused;
-      int earlier = before > A ? ambient_interval_search(p, cell, A, before, s0, &budget, &unused) : BC_SEARCH_NONE;
-      if (earlier == BC_SEARCH_NONE) {
-        real g, dg;
-        ambient_cell_field_at(p, cell, fmin(*root + tol, B), &g, &dg);
-        if (field_sign(g) != s0) {
-          res->status = BC_STATUS_NEWTON;
-          return BC_SEARCH_FOUND;
-        }
-      }
-    }
-    res->flags |= BC_FLAG_FELL_BACK;
   }
-  int budget = p->interval_budget;
-  int r = ambient_interval_search(p, cell, A, B, s0, &budget, root);
-  if (r == BC_SEARCH_FOUND) res->status = BC_STATUS_INTERVAL;
-  if (r == BC_SEARCH_BUDGET) res->status = BC_STATUS_UNRESOLVED;
-  return r;
+  return ambient_settle_root(p, cell, A, B, s0, found, res, root);
 }
 
 /* Outward unit normal of F~ at t in the cell: the exact nodes' gradient plus the trilinear one. */

@@ -382,82 +382,12 @@ BC_FN SegmentBound segment_bound(BC_CONSTANT const RenderParams* p, RaySet* rs, 
 #define BC_SEARCH_FOUND 1
 #define BC_SEARCH_BUDGET 2
 
-/* Refines a bracket [lo, hi] with sign(g(lo)) = s0 != sign(g(hi)): Newton steps that stay
- * inside the bracket, bisection otherwise. Always converges. */
-BC_FN real refine_bracket(BC_CONSTANT const RenderParams* p, RaySet* rs, real lo, real hi, int s0)
-{
-  real tol = p->hit_tolerance;
-  real t = BC_REAL(0.5) * (lo + hi);
-  for (int it = 0; it < 64 && hi - lo > tol; ++it) {
-    real g, dg;
-    field_at(p, rs, t, &g, &dg);
-    if (field_sign(g) == s0) lo = t;
-    else hi = t;
-    real tn = t - g / dg;
-    if (!(tn > lo && tn < hi)) tn = BC_REAL(0.5) * (lo + hi); /* also catches NaN */
-    if (fabs(tn - t) <= BC_REAL(0.25) * tol) return tn;
-    t = tn;
-  }
-  return BC_REAL(0.5) * (lo + hi);
-}
-
-/* The first t in (a0, b0] where the sign of g leaves s0 (the sign at a0), isolated by
- * subdividing front to back: a segment is skipped when F's bound excludes T, or when F is
- * monotone on it and keeps its sign at the far end. Segments below hit_tolerance that keep
- * their end sign are skipped too (features thinner than the tolerance). */
-BC_FN int interval_search(BC_CONSTANT const RenderParams* p, RaySet* rs, real a0, real b0, int s0,
-                          int* budget, real* t_root)
-{
-  real stack[BC_INTERVAL_STACK];
-  int top = 0;
-  real a = a0, b = b0;
-  real T = p->threshold;
-  real tol = p->hit_tolerance;
-  for (;;) {
-    if (*budget <= 0) return BC_SEARCH_BUDGET;
-    (*budget)--;
-    SegmentBound f = segment_bound(p, rs, a, b);
-    int excluded = s0 < 0 ? (f.fhi <= T) : (f.flo > T);
-    if (!excluded) {
-      int monotone = f.slope_valid && (f.dlo > 0 || f.dhi < 0);
-      if (monotone || b - a <= tol || top == BC_INTERVAL_STACK) {
-        real g, dg;
-        field_at(p, rs, b, &g, &dg);
-        if (field_sign(g) != s0) {
-          *t_root = refine_bracket(p, rs, a, b, s0);
-          return BC_SEARCH_FOUND;
-        }
-      } else {
-        stack[top++] = b;
-        b = BC_REAL(0.5) * (a + b);
-        continue;
-      }
-    }
-    if (top == 0) return BC_SEARCH_NONE;
-    a = b;
-    b = stack[--top];
-  }
-}
-
-/* Newton from t in [A, B]; 1 with *root when |dt| drops below the tolerance, 0 when the
- * iteration budget runs out or a step leaves the bracket. */
-BC_FN int newton_solve(BC_CONSTANT const RenderParams* p, RaySet* rs, real t, real A, real B,
-                       uint* iterations, real* root)
-{
-  for (int it = 0; it < p->max_newton_iterations; ++it) {
-    real g, dg;
-    field_at(p, rs, t, &g, &dg);
-    (*iterations)++;
-    real tn = t - g / dg;
-    if (!(tn >= A && tn <= B)) return 0; /* left the bracket, or dg = 0 */
-    if (fabs(tn - t) <= p->newton_tolerance) {
-      *root = tn;
-      return 1;
-    }
-    t = tn;
-  }
-  return 0;
-}
+/* refine_bracket, interval_search and newton_solve over the ray's node cache. */
+#define BC_RF_STATE RaySet
+#define BC_RF_FIELD_AT field_at
+#define BC_RF_BOUND segment_bound
+#define BC_RF_NAME(x) x
+#include "root_finders.inc"
 
 /* Gathers the nodes whose support meets [w0, w1] into the cache; returns how many it saw,
  * more than the capacity when some did not fit. *overflow_begin is the earliest support
@@ -523,9 +453,8 @@ BC_FN int ray_gather(RaySet* rs, real w0, real w1, real* hull_begin, real* hull_
 BC_FN int solve_cluster(BC_CONSTANT const RenderParams* p, RaySet* rs, int first, int last, real A,
                         real B, int s0, RayResult* res, real* root)
 {
-  int method = BC_METHOD_OF(p);
-  if (method != BC_METHOD_INTERVAL) {
-    int found = 0;
+  int found = 0;
+  if (BC_METHOD_OF(p) != BC_METHOD_INTERVAL) {
     if (s0 < 0) {
       for (int k = first; k < last && k < first + BC_NEWTON_GUESSES && !found; ++k)
         found = newton_solve(p, rs, clamp(rs->guess[rs->order[k]], A, B), A, B, &res->iterations, root);
@@ -535,32 +464,8 @@ BC_FN int solve_cluster(BC_CONSTANT const RenderParams* p, RaySet* rs, int first
         found = newton_solve(p, rs, clamp(2 * rs->rec[c].b - rs->guess[c], A, B), A, B, &res->iterations, root);
       }
     }
-    if (method == BC_METHOD_NEWTON) {
-      if (found) res->status = BC_STATUS_NEWTON;
-      return found ? BC_SEARCH_FOUND : BC_SEARCH_NONE;
-    }
-    if (found) {
-      /* Certify: no sign change between the cluster's entry and the root, and one at it. */
-      int budget = p->interval_budget;
-      real tol = p->hit_tolerance;
-      real before = *root - tol, unused;
-      int earlier = before > A ? interval_search(p, rs, A, before, s0, &budget, &unused) : BC_SEARCH_NONE;
-      if (earlier == BC_SEARCH_NONE) {
-        real g, dg;
-        field_at(p, rs, *root + tol, &g, &dg);
-        if (field_sign(g) != s0) {
-          res->status = BC_STATUS_NEWTON;
-          return BC_SEARCH_FOUND;
-        }
-      }
-    }
-    res->flags |= BC_FLAG_FELL_BACK;
   }
-  int budget = p->interval_budget;
-  int r = interval_search(p, rs, A, B, s0, &budget, root);
-  if (r == BC_SEARCH_FOUND) res->status = BC_STATUS_INTERVAL;
-  if (r == BC_SEARCH_BUDGET) res->status = BC_STATUS_UNRESOLVED;
-  return r;
+  return settle_root(p, rs, A, B, s0, found, res, root);
 }
 
 /* Searches the window [w0, w1] cluster by cluster, front to back; *sign is the sign of g at w0

@@ -32,6 +32,15 @@ __kernel void gather_rays(__global const Node* nodes, uint node_count, __global 
   counts[r] = n;
 }
 
+/* The ray's cache from gather_rays' output, as trace_ray holds it. */
+void load_cache(__global const RayNode* caches, __global const uint* counts, uint r, RaySet* rs)
+{
+  rs->count = (int)counts[r];
+  rs->streaming = 0;
+  rs->evaluations = 0;
+  for (int i = 0; i < rs->count; ++i) rs->rec[i] = caches[r * BC_RAY_CAPACITY + i];
+}
+
 /* `evaluations` interval bounds of the field over consecutive segments of [t0, t1]. */
 __kernel void hot_bounds(__constant RenderParams* params, __global const RayNode* caches,
                          __global const uint* counts, __global const float2* spans, uint evaluations,
@@ -39,10 +48,7 @@ __kernel void hot_bounds(__constant RenderParams* params, __global const RayNode
 {
   uint r = get_global_id(0);
   RaySet rs;
-  rs.count = (int)counts[r];
-  rs.streaming = 0;
-  rs.evaluations = 0;
-  for (int i = 0; i < rs.count; ++i) rs.rec[i] = caches[r * BC_RAY_CAPACITY + i];
+  load_cache(caches, counts, r, &rs);
   float2 span = spans[r];
   real step = (span.y - span.x) / (real)evaluations, acc = 0;
   for (uint e = 0; e < evaluations; ++e) {
@@ -59,10 +65,7 @@ __kernel void hot_terms(__constant RenderParams* params, __global const RayNode*
 {
   uint r = get_global_id(0);
   RaySet rs;
-  rs.count = (int)counts[r];
-  rs.streaming = 0;
-  rs.evaluations = 0;
-  for (int i = 0; i < rs.count; ++i) rs.rec[i] = caches[r * BC_RAY_CAPACITY + i];
+  load_cache(caches, counts, r, &rs);
   float2 span = spans[r];
   real step = (span.y - span.x) / (real)evaluations, acc = 0;
   for (uint e = 0; e < evaluations; ++e) {

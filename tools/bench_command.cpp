@@ -2,6 +2,8 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -66,6 +68,51 @@ int integer_arg(const std::string& opt, const std::string& v)
   return static_cast<int>(x);
 }
 
+// The option table of one benchmark: what each option sets.
+struct BenchOptions {
+  std::map<std::string, std::function<void(const std::string& option, const std::string& value)>> with_value;
+  std::map<std::string, std::function<void()>> flags;
+  std::function<void(const std::string&)> positional;  // empty: a positional argument is an error
+};
+
+// Table entries that store an option's value.
+using OptionSetter = std::function<void(const std::string& option, const std::string& value)>;
+OptionSetter text(std::string& out)
+{
+  return [&out](const std::string&, const std::string& v) { out = v; };
+}
+OptionSetter integer(int& out)
+{
+  return [&out](const std::string& o, const std::string& v) { out = integer_arg(o, v); };
+}
+OptionSetter count(size_t& out)
+{
+  return [&out](const std::string& o, const std::string& v) { out = count_arg(o, v); };
+}
+
+// The one option loop of the benchmarks; false when --help printed the usage.
+bool parse_bench_options(const char* bench, int argc, char** argv, int i, const BenchOptions& table)
+{
+  for (; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::fputs(kBenchUsage, stdout);
+      return false;
+    }
+    if (auto f = table.flags.find(a); f != table.flags.end()) {
+      f->second();
+    } else if (auto v = table.with_value.find(a); v != table.with_value.end()) {
+      if (i + 1 >= argc) fail(a, ": missing value");
+      v->second(a, argv[++i]);
+    } else if (table.positional && !a.empty() && a[0] != '-') {
+      table.positional(a);
+    } else {
+      fail("bench ", bench, ": unknown option or argument '", a, "' (see blobcast bench --help)");
+    }
+  }
+  return true;
+}
+
 int bench_tradeoff(int argc, char** argv, int i)
 {
   std::vector<std::string> scenes;
@@ -73,26 +120,13 @@ int bench_tradeoff(int argc, char** argv, int i)
   int width = 0, height = 0, repeats = 3;
   std::vector<size_t> dense;  // bench scale's dense blocks
   bool ambient_sweep = false;
-  for (; i < argc; ++i) {
-    std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) fail(a, ": missing value");
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      std::fputs(kBenchUsage, stdout);
-      return 0;
-    } else if (a == "--csv") csv = value();
-    else if (a == "--plot") plot = value();
-    else if (a == "--device") device = value();
-    else if (a == "--width") width = integer_arg(a, value());
-    else if (a == "--height") height = integer_arg(a, value());
-    else if (a == "--repeats") repeats = integer_arg(a, value());
-    else if (a == "--dense") dense.push_back(count_arg(a, value()));
-    else if (a == "--ambient-sweep") ambient_sweep = true;
-    else if (!a.empty() && a[0] == '-') fail("bench tradeoff: unknown option '", a, "'");
-    else scenes.push_back(a);
-  }
+  BenchOptions table;
+  table.with_value = {{"--csv", text(csv)},           {"--plot", text(plot)},     {"--device", text(device)},
+                      {"--width", integer(width)},    {"--height", integer(height)}, {"--repeats", integer(repeats)},
+                      {"--dense", [&](const std::string& o, const std::string& v) { dense.push_back(count_arg(o, v)); }}};
+  table.flags = {{"--ambient-sweep", [&] { ambient_sweep = true; }}};
+  table.positional = [&](const std::string& a) { scenes.push_back(a); };
+  if (!parse_bench_options("tradeoff", argc, argv, i, table)) return 0;
   if (scenes.empty() && dense.empty()) fail("bench tradeoff: no scene given (see blobcast bench --help)");
   if (csv.empty() && plot.empty()) fail("bench tradeoff: give --csv OUT.csv and/or --plot OUT.png");
   ClRuntime runtime(device);
@@ -146,26 +180,12 @@ int bench_scale(int argc, char** argv, int i)
   std::string csv, device;
   size_t max_n = 100000;
   bool povray = true;
-  for (; i < argc; ++i) {
-    std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) fail(a, ": missing value");
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      std::fputs(kBenchUsage, stdout);
-      return 0;
-    } else if (a == "--csv") csv = value();
-    else if (a == "--device") device = value();
-    else if (a == "--max-n") max_n = count_arg(a, value());
-    else if (a == "--brute-max") opt.brute_max = count_arg(a, value());
-    else if (a == "--size") opt.size = integer_arg(a, value());
-    else if (a == "--repeats") opt.repeats = integer_arg(a, value());
-    else if (a == "--povray-dir") opt.povray_dir = value();
-    else if (a == "--povray-min") opt.povray_min = count_arg(a, value());
-    else if (a == "--no-povray") povray = false;
-    else fail("bench scale: unknown option or argument '", a, "' (see blobcast bench --help)");
-  }
+  BenchOptions table;
+  table.with_value = {{"--csv", text(csv)},           {"--device", text(device)},        {"--max-n", count(max_n)},
+                      {"--brute-max", count(opt.brute_max)}, {"--size", integer(opt.size)}, {"--repeats", integer(opt.repeats)},
+                      {"--povray-dir", text(opt.povray_dir)}, {"--povray-min", count(opt.povray_min)}};
+  table.flags = {{"--no-povray", [&] { povray = false; }}};
+  if (!parse_bench_options("scale", argc, argv, i, table)) return 0;
   if (opt.size > kMaxImageSide) fail("--size: ", opt.size, " exceeds ", kMaxImageSide);
   opt.counts.clear();
   for (size_t n = 100; n <= max_n; n *= 10) opt.counts.push_back(n);
@@ -196,21 +216,14 @@ int bench_throughput(int argc, char** argv, int i)
 {
   ThroughputWorkload w;
   std::string device;
-  for (; i < argc; ++i) {
-    std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) fail(a, ": missing value");
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      std::fputs(kBenchUsage, stdout);
-      return 0;
-    } else if (a == "--device") device = value();
-    else if (a == "--block") w.block_side = integer_arg(a, value());
-    else if (a == "--evaluations") w.evaluations = static_cast<uint32_t>(integer_arg(a, value()));
-    else if (a == "--repeats") w.repeats = integer_arg(a, value());
-    else fail("bench throughput: unknown option or argument '", a, "' (see blobcast bench --help)");
-  }
+  BenchOptions table;
+  table.with_value = {{"--device", [&](const std::string&, const std::string& v) { device = v; }},
+                      {"--block", integer(w.block_side)},
+                      {"--repeats", integer(w.repeats)},
+                      {"--evaluations", [&](const std::string& o, const std::string& v) {
+                         w.evaluations = static_cast<uint32_t>(integer_arg(o, v));
+                       }}};
+  if (!parse_bench_options("throughput", argc, argv, i, table)) return 0;
   if (w.block_side < 2 || w.block_side > 200) fail("--block: ", w.block_side, " is not in 2..200");
   ClRuntime runtime(device);
   std::printf("bench throughput: device: %s\n", runtime.description().c_str());

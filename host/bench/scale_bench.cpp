@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "bench/povray_peer.h"
+#include "bench/split_mix.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
 #include "render/device_binning.h"
@@ -21,20 +22,6 @@
 
 namespace bc {
 namespace {
-
-// splitmix64: the same numbers on every platform and standard library.
-struct SplitMix {
-  uint64_t s;
-  uint64_t next()
-  {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0, 1)
-  double symmetric() { return 2 * uniform() - 1; }                              // [-1, 1)
-};
 
 constexpr double kDenseSpacing = 0.55;   // x R
 constexpr double kDenseJitter = 0.15;    // x spacing, per axis

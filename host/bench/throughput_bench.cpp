@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "bench/split_mix.h"
 #include "core/error.h"
 
 namespace bc {
@@ -14,18 +15,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr int kCapacity = 64;  // BC_RAY_CAPACITY for both sides (ray_math.h's default)
 constexpr double kSpacing = 0.55;
-
-struct SplitMix {
-  uint64_t s;
-  uint64_t next()
-  {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  float uniform() { return static_cast<float>(next() >> 40) * 0x1.0p-24f; }
-};
 
 template <typename T, cl_int (*Release)(T)>
 struct Handle {
@@ -107,7 +96,7 @@ std::vector<ThroughputRow> run_throughput(ClRuntime& rt, const ThroughputWorkloa
   for (int a = 0; a < n; ++a)
     for (int b = 0; b < n; ++b)
       for (int c = 0; c < n; ++c) {
-        auto jitter = [&] { return static_cast<float>(kSpacing * 0.3 * (rng.uniform() - 0.5)); };
+        auto jitter = [&] { return static_cast<float>(kSpacing * 0.3 * (static_cast<float>(rng.uniform()) - 0.5)); };
         float x = static_cast<float>((a + 0.5) * kSpacing) - side / 2 + jitter();
         float y = static_cast<float>((b + 0.5) * kSpacing) - side / 2 + jitter();
         float z = z0 + static_cast<float>((c + 0.5) * kSpacing) + jitter();
@@ -118,16 +107,16 @@ std::vector<ThroughputRow> run_throughput(ClRuntime& rt, const ThroughputWorkloa
       }
   in.points.resize(w.points * 4);
   for (size_t i = 0; i < w.points; ++i) {
-    in.points[4 * i] = (rng.uniform() - 0.5f) * side;
-    in.points[4 * i + 1] = (rng.uniform() - 0.5f) * side;
-    in.points[4 * i + 2] = z0 + rng.uniform() * side;
+    in.points[4 * i] = (static_cast<float>(rng.uniform()) - 0.5f) * side;
+    in.points[4 * i + 1] = (static_cast<float>(rng.uniform()) - 0.5f) * side;
+    in.points[4 * i + 2] = z0 + static_cast<float>(rng.uniform()) * side;
     in.points[4 * i + 3] = 0;
   }
   // Rays from the origin through the block's front face (its inner 80%), each crossing it.
   std::vector<float> dirs(w.rays * 4);
   in.spans.resize(w.rays * 2);
   for (size_t r = 0; r < w.rays; ++r) {
-    float x = (rng.uniform() - 0.5f) * 0.8f * side, y = (rng.uniform() - 0.5f) * 0.8f * side;
+    float x = (static_cast<float>(rng.uniform()) - 0.5f) * 0.8f * side, y = (static_cast<float>(rng.uniform()) - 0.5f) * 0.8f * side;
     float len = std::sqrt(x * x + y * y + z0 * z0);
     dirs[4 * r] = x / len, dirs[4 * r + 1] = y / len, dirs[4 * r + 2] = z0 / len, dirs[4 * r + 3] = 0;
     in.spans[2 * r] = len - 1;

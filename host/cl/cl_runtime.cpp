@@ -131,7 +131,8 @@ std::string read_file(const std::filesystem::path& p)
 }
 
 // Resolves #include "name" against the kernel files, each file once (headers are guarded
-// or meant to be included once), with #line marks so build logs point at the right line.
+// or meant to be included once) except ".inc" templates, expanded at every #include (e.g.
+// root_finders.inc, once per field source), with #line marks so build logs point at the right line.
 void expand_includes(const std::string& name, const std::map<std::string, std::string>& files,
                      std::vector<std::string>& included, std::ostringstream& out)
 {
@@ -149,7 +150,8 @@ void expand_includes(const std::string& name, const std::map<std::string, std::s
       std::string inc = line.substr(pos + 10, line.find('"', pos + 10) - pos - 10);
       bool seen = false;
       for (const auto& n : included) seen |= n == inc;
-      if (!seen) expand_includes(inc, files, included, out);
+      bool template_file = inc.size() > 4 && inc.compare(inc.size() - 4, 4, ".inc") == 0;
+      if (!seen || template_file) expand_includes(inc, files, included, out);
       out << "#line " << number + 1 << " \"" << name << "\"\n";
       continue;
     }
