@@ -379,13 +379,7 @@ BC_FN RayResult ambient_trace_ray(BC_CONSTANT const RenderParams* p, BC_CONSTANT
                                   BC_GLOBAL const uint* cell_nodes, BC_GLOBAL const uint* cell_slot,
                                   BC_GLOBAL const real* corners, vec3r dir)
 {
-  RayResult res;
-  res.t = 0;
-  res.normal = make_vec3r(0, 0, 0);
-  res.status = BC_STATUS_MISS;
-  res.iterations = 0;
-  res.evaluations = 0;
-  res.flags = 0;
+  RayResult res = ray_result_miss();
   real h = ambient_cell_side(g);
   real o[3] = {(real)g->origin_cell.x, (real)g->origin_cell.y, (real)g->origin_cell.z};
   real d[3] = {dir.x, dir.y, dir.z};

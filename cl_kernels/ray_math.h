@@ -558,9 +558,8 @@ BC_FN vec3r camera_ray(BC_CONSTANT const RenderParams* p, int i, int j)
   return (1 / sqrt(dot(d, d))) * d;
 }
 
-/* The first sign change of F - T along t·dir, t > 0, over the tile's nodes. */
-BC_FN RayResult trace_ray(BC_CONSTANT const RenderParams* p, BC_GLOBAL const NodeT* nodes,
-                          BC_GLOBAL const uint* list, uint list_count, vec3r dir)
+/* A ray that met nothing yet: the start of every trace. */
+BC_FN RayResult ray_result_miss(void)
 {
   RayResult res;
   res.t = 0;
@@ -569,6 +568,14 @@ BC_FN RayResult trace_ray(BC_CONSTANT const RenderParams* p, BC_GLOBAL const Nod
   res.iterations = 0;
   res.evaluations = 0;
   res.flags = 0;
+  return res;
+}
+
+/* The first sign change of F - T along t·dir, t > 0, over the tile's nodes. */
+BC_FN RayResult trace_ray(BC_CONSTANT const RenderParams* p, BC_GLOBAL const NodeT* nodes,
+                          BC_GLOBAL const uint* list, uint list_count, vec3r dir)
+{
+  RayResult res = ray_result_miss();
   RaySet rs;
   rs.dir = dir;
   rs.forward = make_vec3r(p->forward.x, p->forward.y, p->forward.z);
@@ -662,4 +669,23 @@ BC_FN real4 shade_surface(BC_CONSTANT const RenderParams* p, RayResult res, vec3
 BC_FN real4 shade(BC_CONSTANT const RenderParams* p, RayResult res, vec3r dir)
 {
   return shade_surface(p, res, dir, make_vec3r(p->base_color.x, p->base_color.y, p->base_color.z));
+}
+
+/* What a pixel stores of its ray and colour (the kernels' output, the host reference's too). */
+BC_FN PixelResult pixel_result(RayResult r, real4 color)
+{
+  PixelResult px;
+  px.rgba.x = (float)color.x;
+  px.rgba.y = (float)color.y;
+  px.rgba.z = (float)color.z;
+  px.rgba.w = (float)color.w;
+  px.normal_depth.x = (float)r.normal.x;
+  px.normal_depth.y = (float)r.normal.y;
+  px.normal_depth.z = (float)r.normal.z;
+  px.normal_depth.w = (float)r.t;
+  px.status = (uint)r.status;
+  px.newton_iterations = r.iterations;
+  px.field_evaluations = r.evaluations;
+  px.flags = r.flags;
+  return px;
 }

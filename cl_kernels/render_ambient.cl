@@ -17,12 +17,5 @@ __kernel void render_ambient(__constant RenderParams* params, __constant Ambient
   if (i >= params->width || j >= params->height) return;
   vec3r dir = camera_ray(params, i, j);
   RayResult r = ambient_trace_ray(params, grid, nodes, cell_offset, cell_nodes, cell_slot, corners, dir);
-  PixelResult px;
-  px.rgba = shade(params, r, dir);
-  px.normal_depth = (float4)(r.normal, r.t);
-  px.status = (uint)r.status;
-  px.newton_iterations = r.iterations;
-  px.field_evaluations = r.evaluations;
-  px.flags = r.flags;
-  out[j * params->width + i] = px;
+  out[j * params->width + i] = pixel_result(r, shade(params, r, dir));
 }

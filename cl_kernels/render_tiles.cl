@@ -23,21 +23,15 @@ __kernel void render_tiles(__constant RenderParams* params,
   uint begin = tile_offsets[tile], end = tile_offsets[tile + 1];
   vec3r dir = camera_ray(params, i, j);
   RayResult r = trace_ray(params, nodes, tile_nodes + begin, end - begin, dir);
-  PixelResult px;
 #ifdef BC_FEATURE_NODE_COLOR
   vec3r base = make_vec3r(params->base_color.x, params->base_color.y, params->base_color.z);
   if (r.status == BC_STATUS_NEWTON || r.status == BC_STATUS_INTERVAL)
     base = node_color_at(params, nodes, node_colors, tile_nodes + begin, end - begin, r.t * dir, base);
-  px.rgba = shade_surface(params, r, dir, base);
+  real4 color = shade_surface(params, r, dir, base);
 #else
-  px.rgba = shade(params, r, dir);
+  real4 color = shade(params, r, dir);
 #endif
-  px.normal_depth = (float4)(r.normal, r.t);
-  px.status = (uint)r.status;
-  px.newton_iterations = r.iterations;
-  px.field_evaluations = r.evaluations;
-  px.flags = r.flags;
-  out[j * params->width + i] = px;
+  out[j * params->width + i] = pixel_result(r, color);
 }
 
 /* The shaded colour as 8-bit sRGB RGBA, opaque, in pixel order: the bytes of the PNG. */

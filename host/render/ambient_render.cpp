@@ -112,15 +112,8 @@ ReferenceImage render_ambient_reference(const FrameSetup& fs, const AmbientGrid&
         cpu32::RayResult r = cpu32::ambient_trace_ray(&p, &grid.info, fs.nodes.data(), grid.cell_offset.data(),
                                                       grid.cell_nodes.data(), grid.cell_slot.data(),
                                                       grid.corners.data(), dir);
-        cpu32::real4 c = cpu32::shade(&p, r, dir);
         size_t k = size_t(j) * p.width + i;
-        PixelResult& px = ref.image.pixels[k];
-        px.rgba = {c.x, c.y, c.z, c.w};
-        px.normal_depth = {r.normal.x, r.normal.y, r.normal.z, r.t};
-        px.status = uint32_t(r.status);
-        px.newton_iterations = r.iterations;
-        px.field_evaluations = r.evaluations;
-        px.flags = r.flags;
+        ref.image.pixels[k] = cpu32::pixel_result(r, cpu32::shade(&p, r, dir));
         ref.depth[k] = r.t;
       }
   };

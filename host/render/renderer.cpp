@@ -238,14 +238,7 @@ ReferenceImage render_reference(const FrameSetup& fs, Precision precision, bool 
         size_t k = static_cast<size_t>(j) * p.width + i;
         PixelResult& px = ref.image.pixels[k];
         auto fill = [&](const auto& r, const auto& color) {
-          px.rgba = {static_cast<float>(color.x), static_cast<float>(color.y), static_cast<float>(color.z),
-                     static_cast<float>(color.w)};
-          px.normal_depth = {static_cast<float>(r.normal.x), static_cast<float>(r.normal.y),
-                             static_cast<float>(r.normal.z), static_cast<float>(r.t)};
-          px.status = static_cast<uint32_t>(r.status);
-          px.newton_iterations = r.iterations;
-          px.field_evaluations = r.evaluations;
-          px.flags = r.flags;
+          px = pixel_result(r, color);  // cpu32:: or cpu64::, found by argument-dependent lookup
           ref.depth[k] = r.t;
         };
         // The surface colour: the material's, or the nodes' blend at the hit (node_color.h).
