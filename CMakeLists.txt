@@ -24,6 +24,11 @@ if(BLOBCAST_SANITIZE)
   add_compile_options(-O1 -g1 -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+  # The sanitizers' options and suppressions, compiled into every executable defined below.
+  add_library(blobcast_sanitizer_defaults OBJECT tests/sanitizer/sanitizer_defaults.cpp)
+  target_compile_definitions(blobcast_sanitizer_defaults PRIVATE
+    BLOBCAST_LSAN_SUPPRESSIONS="${CMAKE_SOURCE_DIR}/tests/sanitizer/lsan.supp")
+  link_libraries(blobcast_sanitizer_defaults)
 endif()
 
 find_package(OpenCL REQUIRED)

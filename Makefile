@@ -1,15 +1,19 @@
 # Quick start: `make render` renders data/default.json; `make test` runs the test suite.
 # Both install missing Debian packages first (scripts/install-deps.sh) and build Release.
-# `make test` also runs a short fuzz of every parser (build-fuzz) and the host-side tests under
-# AddressSanitizer + UndefinedBehaviorSanitizer (build-asan); `make fuzz` fuzzes longer
-# (FUZZ_SECONDS per target). docs/reliability.md.
+# `make test` also runs a short fuzz of every parser (build-fuzz) and the whole test suite again
+# (device and window tests included) under AddressSanitizer + UndefinedBehaviorSanitizer
+# (build-asan); `make fuzz` fuzzes longer (FUZZ_SECONDS per target); `make test-repeat N=10`
+# runs `make test` in N fresh clones at paths of different lengths (MODE=stages: only the
+# window tests under the sanitizers, N rounds) and prints how many passed. docs/reliability.md.
 BUILD ?= build
 BUILD_ASAN ?= build-asan
 BUILD_FUZZ ?= build-fuzz
 JOBS ?= 2
 FUZZ_SECONDS ?= 120
+N ?= 10
+MODE ?= clones
 
-.PHONY: all deps configure build render test test-main test-fuzz test-asan fuzz-build asan-build fuzz clean
+.PHONY: all deps configure build render test test-main test-fuzz test-asan test-repeat fuzz-build asan-build fuzz clean
 
 all: build
 
@@ -48,6 +52,12 @@ asan-build: deps
 
 test-asan: asan-build
 	@cd $(BUILD_ASAN) && ctest --output-on-failure -j $(JOBS) $(ASAN_CTEST_ARGS)
+
+# The stages that once flaked, N times: fresh clones (MODE=clones) or the sanitized window
+# tests in build-asan (MODE=stages); prints "N of M passed".
+test-repeat: deps
+	@if [ "$(MODE)" = stages ]; then $(MAKE) --no-print-directory asan-build; fi
+	@MODE=$(MODE) JOBS=$(JOBS) BUILD_ASAN=$(BUILD_ASAN) bash scripts/test-repeat.sh $(N)
 
 fuzz: fuzz-build
 	@BUILD=$(BUILD) BUILD_FUZZ=$(BUILD_FUZZ) FUZZ_SECONDS=$(FUZZ_SECONDS) JOBS=$(JOBS) bash scripts/fuzz.sh

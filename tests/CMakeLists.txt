@@ -18,28 +18,22 @@ add_executable(blobcast_tests
   render_outputs_test.cpp
   node_color_test.cpp
   ambient_field_test.cpp)
-target_link_libraries(blobcast_tests PRIVATE blobcast_core GTest::gtest_main)
+target_link_libraries(blobcast_tests PRIVATE blobcast_core blobcast_test_main)
 target_compile_definitions(blobcast_tests PRIVATE
   BLOBCAST_BINARY="$<TARGET_FILE:blobcast>"
   BLOBCAST_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   BLOBCAST_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-output")
 add_dependencies(blobcast_tests blobcast)
 
-# The real kernels on PoCL, its kernel caches inside the build folder.
-set(TEST_ENV
-  "BLOBCAST_DEVICE=Portable Computing Language"
-  "BLOBCAST_CACHE_DIR=${CMAKE_BINARY_DIR}/kernel-cache"
-  "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")
+# Every test executable's main (test_main.cpp) points the tests at PoCL and keeps its kernel
+# caches inside the build folder; the sanitizer build compiles its options in
+# (tests/sanitizer/sanitizer_defaults.cpp). Neither goes through ctest's ENVIRONMENT, so a test
+# run by hand behaves as under ctest.
+add_library(blobcast_test_main OBJECT test_main.cpp)
+target_link_libraries(blobcast_test_main PUBLIC GTest::gtest)
+target_compile_definitions(blobcast_test_main PRIVATE BLOBCAST_TEST_CACHE_DIR="${CMAKE_BINARY_DIR}")
 file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/test-output)
-# The sanitizer build (-DBLOBCAST_SANITIZE=ON, build-asan): the first report fails the test,
-# in the test processes and in the blobcast processes they start (docs/reliability.md).
-if(BLOBCAST_SANITIZE)
-  list(APPEND TEST_ENV
-    "ASAN_OPTIONS=halt_on_error=1:abort_on_error=1:detect_leaks=1:detect_stack_use_after_return=0:strict_string_checks=1"
-    "UBSAN_OPTIONS=halt_on_error=1:abort_on_error=1:print_stacktrace=1"
-    "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/sanitizer/lsan.supp:print_suppressions=0")
-endif()
-gtest_discover_tests(blobcast_tests PROPERTIES ENVIRONMENT "${TEST_ENV}" DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(blobcast_tests DISCOVERY_TIMEOUT 60)
 
 # blobcast fit (docs/fitting.md): its own executable, linked with Ceres.
 add_executable(blobcast_fit_tests
@@ -48,24 +42,24 @@ add_executable(blobcast_fit_tests
   fit_scene_writer_test.cpp
   fit_recovery_test.cpp
   fit_cli_test.cpp)
-target_link_libraries(blobcast_fit_tests PRIVATE blobcast_fit GTest::gtest_main)
+target_link_libraries(blobcast_fit_tests PRIVATE blobcast_fit blobcast_test_main)
 target_compile_definitions(blobcast_fit_tests PRIVATE
   BLOBCAST_BINARY="$<TARGET_FILE:blobcast>"
   BLOBCAST_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   BLOBCAST_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-output")
 add_dependencies(blobcast_fit_tests blobcast)
-gtest_discover_tests(blobcast_fit_tests PROPERTIES ENVIRONMENT "${TEST_ENV}" DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(blobcast_fit_tests DISCOVERY_TIMEOUT 60)
 
 # The SPH tank and the blend demo (docs/simulation.md), and `blobcast sim` through the binary.
 add_executable(blobcast_sim_tests sph_sim_test.cpp)
 target_include_directories(blobcast_sim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(blobcast_sim_tests PRIVATE blobcast_sim GTest::gtest_main)
+target_link_libraries(blobcast_sim_tests PRIVATE blobcast_sim blobcast_test_main)
 target_compile_definitions(blobcast_sim_tests PRIVATE
   BLOBCAST_BINARY="$<TARGET_FILE:blobcast>"
   BLOBCAST_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   BLOBCAST_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-output")
 add_dependencies(blobcast_sim_tests blobcast)
-gtest_discover_tests(blobcast_sim_tests PROPERTIES ENVIRONMENT "${TEST_ENV}" DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(blobcast_sim_tests DISCOVERY_TIMEOUT 60)
 
 # Reliability (docs/reliability.md): the bad-input matrix through the binary, the fuzz
 # regressions and seeds, determinism, OpenCL fault paths, the banded dispatch.
@@ -73,13 +67,13 @@ add_executable(blobcast_reliability_tests
   bad_input_matrix_test.cpp
   reliability_test.cpp)
 target_include_directories(blobcast_reliability_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(blobcast_reliability_tests PRIVATE blobcast_fit GTest::gtest_main)
+target_link_libraries(blobcast_reliability_tests PRIVATE blobcast_fit blobcast_test_main)
 target_compile_definitions(blobcast_reliability_tests PRIVATE
   BLOBCAST_BINARY="$<TARGET_FILE:blobcast>"
   BLOBCAST_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   BLOBCAST_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-output")
 add_dependencies(blobcast_reliability_tests blobcast)
-gtest_discover_tests(blobcast_reliability_tests PROPERTIES ENVIRONMENT "${TEST_ENV}" DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(blobcast_reliability_tests DISCOVERY_TIMEOUT 60)
 
 # blobcast view (docs/viewer.md): the camera / input / script parts without a window, and the
 # real binary under xvfb-run with Mesa's llvmpipe. One virtual X server at a time: xvfb-run -a
@@ -88,10 +82,10 @@ add_executable(blobcast_view_tests
   camera_control_test.cpp
   view_test.cpp)
 target_include_directories(blobcast_view_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(blobcast_view_tests PRIVATE blobcast_view GTest::gtest_main)
+target_link_libraries(blobcast_view_tests PRIVATE blobcast_view blobcast_test_main)
 target_compile_definitions(blobcast_view_tests PRIVATE
   BLOBCAST_BINARY="$<TARGET_FILE:blobcast>"
   BLOBCAST_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   BLOBCAST_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-output")
 add_dependencies(blobcast_view_tests blobcast)
-gtest_discover_tests(blobcast_view_tests PROPERTIES ENVIRONMENT "${TEST_ENV}" RESOURCE_LOCK xvfb DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(blobcast_view_tests PROPERTIES RESOURCE_LOCK xvfb DISCOVERY_TIMEOUT 60)

@@ -516,9 +516,20 @@ TEST(ParticleReader, DamagedFilesNeverCrash)
 
 const fs::path kShared = fs::path(BLOBCAST_SOURCE_DIR) / ".." / "shared" / "data" / "particles";
 
+// Skips without the shared frames, except where the run promised them: .ci/run sets
+// BLOBCAST_REQUIRE_SHARED_DATA=1 when ../shared/data/particles is there, and then a missing
+// folder is a failure, not a skip that passes for a green run.
+#define REQUIRE_SHARED_FRAMES()                                                                          \
+  if (!fs::is_directory(kShared)) {                                                                      \
+    const char* required = std::getenv("BLOBCAST_REQUIRE_SHARED_DATA");                                  \
+    if (required && std::string(required) == "1")                                                        \
+      FAIL() << "BLOBCAST_REQUIRE_SHARED_DATA=1 but the shared frames are missing: no folder " << kShared; \
+    GTEST_SKIP() << "the shared data is missing: no folder " << kShared;                                 \
+  }
+
 TEST(ParticleFrames, SharedFramesHaveTheReadmeCounts)
 {
-  if (!fs::is_directory(kShared)) GTEST_SKIP() << "the shared data is missing: no folder " << kShared;
+  REQUIRE_SHARED_FRAMES();
   // The counts of README.md. bunny_frame_14: README and file name say 7705, but the file's
   // POINTS header, CELLS, POINT_DATA and its 7706 * 12 bytes of point data all say 7706.
   const std::vector<std::pair<std::string, size_t>> frames = {
@@ -540,7 +551,7 @@ TEST(ParticleFrames, SharedFramesHaveTheReadmeCounts)
 // The dam-break frames: a block of fluid on the floor (y >= 0) inside the tank, at SPH spacing.
 TEST(ParticleFrames, SharedBgeoPositionsArePlausible)
 {
-  if (!fs::is_directory(kShared)) GTEST_SKIP() << "the shared data is missing: no folder " << kShared;
+  REQUIRE_SHARED_FRAMES();
   for (const auto& [file, count] : {std::pair<std::string, size_t>{"dam_break_frame_9_6859_particles.bgeo", 6859},
                                     {"dam_break_frame_23_24389_particles.bgeo", 24389}}) {
     ParticleSet p = read_particles((kShared / file).string());
