@@ -29,6 +29,12 @@ case "$mode" in
     rev=$(git rev-parse HEAD)
     mkdir -p "$root"
     shared_link_done=0
+    # ccache, where installed, shares the compiles between the clones (paths taken relative to
+    # $root, so clones at other paths hit the same entries); the tests still run in each clone.
+    if command -v ccache > /dev/null && [ "${REPEAT_CCACHE:-1}" = 1 ]; then
+      export CMAKE_CXX_COMPILER_LAUNCHER=ccache CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1
+      echo "test-repeat: compiling through ccache (REPEAT_CCACHE=0 to compile each clone from nothing)"
+    fi
     for i in $(seq 1 "$n"); do
       # r1-a, r2-aa, r3-aaa, ...: each clone's path one character longer than the last.
       pad=$(printf '%*s' "$i" '' | tr ' ' a)
