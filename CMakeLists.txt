@@ -75,6 +75,7 @@ add_library(blobcast_core STATIC
   host/scene/camera_framing.cpp
   host/bench/stress_corpus.cpp
   host/bench/reference_compare.cpp
+  host/bench/independent_judge.cpp
   host/bench/tradeoff.cpp
   host/bench/scale_bench.cpp host/bench/povray_peer.cpp
   host/bench/throughput_bench.cpp host/bench/native_term_loops.cpp

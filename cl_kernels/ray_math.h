@@ -610,7 +610,9 @@ BC_FN RayResult trace_ray(BC_CONSTANT const RenderParams* p, BC_GLOBAL const Nod
       more = 0;
     }
     if (window == 0) {
-      if (n == 0 || !(he > 0)) break; /* no hull ahead on this ray */
+      /* No hull ahead on this ray. Only a complete gather can say so: a full cache (more)
+       * stopped before the nodes behind it, whose hulls it never saw. */
+      if (!more && (n == 0 || !(he > 0))) break;
       if (hb <= 0) { /* the camera sits in a hull: is it inside the surface? */
         real g, dg;
         field_at(p, &rs, 0, &g, &dg);

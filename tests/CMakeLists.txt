@@ -9,6 +9,8 @@ add_executable(blobcast_tests
   cli_test.cpp
   frame_sequence_test.cpp
   stress_corpus_test.cpp
+  independent_judge_test.cpp
+  random_scenes_property_test.cpp
   sph_volumes_test.cpp
   particle_reader_test.cpp
   bench_scale_test.cpp

@@ -1,5 +1,6 @@
 // The stress corpus, every kernel and mode: newton+interval must give zero wrong pixels
-// against the double-precision interval-certified reference; Newton alone is recorded.
+// against the independent judge (bench/independent_judge.h), and against the double render
+// of the same algorithm as a second check; Newton alone is recorded.
 #include <chrono>
 
 #include "bench/reference_compare.h"
@@ -18,9 +19,9 @@ TEST_P(StressCorpus, CertifiedMethodHasNoWrongPixels)
   for (StressCase& c : stress_corpus(kernel, mode)) {
     SCOPED_TRACE(c.name);
     auto t0 = std::chrono::steady_clock::now();
-    CertifiedReference ref = certified_reference(c.scene);
+    ReferenceHits ref = independent_reference(c.scene);
     double ref_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    size_t ref_hits = ref.exact.image.stats.hits, pixels = ref.exact.image.pixels.size();
+    size_t ref_hits = ref.exact.hits, pixels = ref.exact.hit.size();
     EXPECT_GT(ref_hits, 0u) << "the case must show some surface";
     Scene certified = c.scene;
     certified.render.method = BC_METHOD_NEWTON_INTERVAL;
@@ -30,6 +31,9 @@ TEST_P(StressCorpus, CertifiedMethodHasNoWrongPixels)
     EXPECT_EQ(e.wrong, 0u) << "hit/miss " << e.wrong_hit_miss << ", later layer " << e.later_layer << ", off surface "
                            << e.off_surface << " (ambiguous skipped: " << e.ambiguous << ")";
     EXPECT_LT(e.ambiguous, pixels / 20) << "too many pixels left undecided by the reference";
+    ErrorReport second = compare_to_reference(certified, img, double_render_reference(c.scene));
+    EXPECT_EQ(second.wrong, 0u) << "against the double render: hit/miss " << second.wrong_hit_miss << ", later layer "
+                                << second.later_layer << ", off surface " << second.off_surface;
 
     Scene newton = c.scene;
     newton.render.method = BC_METHOD_NEWTON;
@@ -40,7 +44,7 @@ TEST_P(StressCorpus, CertifiedMethodHasNoWrongPixels)
     RecordProperty(c.name + "_newton_wrong", static_cast<int>(en.wrong));
     ++cases;
   }
-  EXPECT_GE(cases, mode == BC_MODE_SUM ? 12u : 11u);
+  EXPECT_GE(cases, mode == BC_MODE_SUM ? 14u : 13u);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllKernels, StressCorpus,

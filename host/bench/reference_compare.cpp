@@ -60,22 +60,45 @@ double FieldProbe::value(glm::dvec3 x) const
   return g + frame_.params.threshold;
 }
 
-CertifiedReference certified_reference(const Scene& scene, double slack, bool brute_force)
+namespace {
+
+FirstHits first_hits_of(const ReferenceImage& r)
 {
-  CertifiedReference ref;
+  FirstHits h;
+  h.width = r.image.width;
+  h.height = r.image.height;
+  size_t n = r.image.pixels.size();
+  h.hit.resize(n);
+  h.undecided.resize(n);
+  h.depth = r.depth;
+  for (size_t k = 0; k < n; ++k) {
+    h.hit[k] = hit(r.image.pixels[k]);
+    h.undecided[k] = r.image.pixels[k].status == BC_STATUS_UNRESOLVED;
+    h.hits += h.hit[k];
+    h.undecided_count += h.undecided[k];
+  }
+  return h;
+}
+
+}  // namespace
+
+ReferenceHits double_render_reference(const Scene& scene, double slack, bool brute_force)
+{
+  ReferenceHits ref;
+  ref.name = "double render";
   ref.threshold_slack = slack;
   Scene s = scene;
   s.render.method = BC_METHOD_INTERVAL;
   s.render.interval_budget = 1000000;
-  ref.exact = render_reference(prepare_frame(s), Precision::Double, brute_force);
+  ref.exact = first_hits_of(render_reference(prepare_frame(s), Precision::Double, brute_force));
   s.field.threshold = scene.field.threshold * (1 - slack);
-  ref.lower = render_reference(prepare_frame(s), Precision::Double, brute_force);
+  ref.lower = first_hits_of(render_reference(prepare_frame(s), Precision::Double, brute_force));
   s.field.threshold = scene.field.threshold * (1 + slack);
-  ref.upper = render_reference(prepare_frame(s), Precision::Double, brute_force);
+  ref.upper = first_hits_of(render_reference(prepare_frame(s), Precision::Double, brute_force));
   return ref;
 }
 
-ErrorReport compare_to_reference(const Scene& scene, const RenderedImage& img, const CertifiedReference& ref,
+ErrorReport compare_to_reference(const Scene& scene, const RenderedImage& img, const ReferenceHits& ref,
                                  double surface_tolerance, double depth_tolerance)
 {
   FrameSetup frame = prepare_frame(scene);
@@ -83,14 +106,18 @@ ErrorReport compare_to_reference(const Scene& scene, const RenderedImage& img, c
   ErrorReport r;
   std::vector<double> geometric, normal;
   const double median = frame.median_radius;
+  auto note_wrong = [&](size_t k, const char* kind, double distance) {
+    if (r.first_wrong >= 0) return;
+    r.first_wrong = static_cast<long>(k);
+    r.first_wrong_kind = kind;
+    r.first_wrong_t = hit(img.pixels[k]) ? img.pixels[k].normal_depth.w : 0;
+    r.first_wrong_reference_t = ref.exact.hit[k] ? ref.exact.depth[k] : 0;
+    r.first_wrong_distance = distance;
+  };
   for (size_t k = 0; k < img.pixels.size(); ++k) {
     const PixelResult& px = img.pixels[k];
     r.unresolved += px.status == BC_STATUS_UNRESOLVED;
-    const PixelResult &e = ref.exact.image.pixels[k], &lo = ref.lower.image.pixels[k], &hi = ref.upper.image.pixels[k];
-    // Ambiguous: the answer flips, or the first layer jumps, within the threshold slack.
-    bool ambiguous = hit(lo) != hit(hi) || hit(lo) != hit(e) ||
-                     (hit(e) && std::max(std::fabs(ref.lower.depth[k] - ref.exact.depth[k]),
-                                         std::fabs(ref.upper.depth[k] - ref.exact.depth[k])) > depth_tolerance * median);
+    bool ambiguous = ref.ambiguous(k, depth_tolerance * median);
     if (hit(px)) {
       glm::dvec3 d = glm::normalize(glm::dvec3(cpu64::camera_ray(&frame.params, int(k % img.width), int(k / img.width))));
       glm::dvec3 x = double(px.normal_depth.w) * d;
@@ -99,7 +126,10 @@ ErrorReport compare_to_reference(const Scene& scene, const RenderedImage& img, c
       probe.evaluate(x, g, grad, local);
       double len = glm::length(grad);
       double dist = len > 0 ? std::fabs(g) / len : (g == 0 ? 0 : HUGE_VAL);
-      if (!ambiguous && dist > surface_tolerance * local) ++r.off_surface;
+      if (!ambiguous && dist > surface_tolerance * local) {
+        ++r.off_surface;
+        note_wrong(k, "off surface", dist / local);
+      }
       geometric.push_back(dist / median);
       if (len > 0) {
         glm::dvec3 n_ref = -grad / len, n(px.normal_depth.x, px.normal_depth.y, px.normal_depth.z);
@@ -110,8 +140,14 @@ ErrorReport compare_to_reference(const Scene& scene, const RenderedImage& img, c
       ++r.ambiguous;
       continue;
     }
-    if (hit(px) != hit(e)) ++r.wrong_hit_miss;
-    else if (hit(px) && px.normal_depth.w > ref.exact.depth[k] + depth_tolerance * median) ++r.later_layer;
+    bool ref_hit = ref.exact.hit[k] != 0;
+    if (hit(px) != ref_hit) {
+      ++r.wrong_hit_miss;
+      note_wrong(k, hit(px) ? "hit where the reference misses" : "miss where the reference hits", 0);
+    } else if (hit(px) && px.normal_depth.w > ref.exact.depth[k] + depth_tolerance * median) {
+      ++r.later_layer;
+      note_wrong(k, "later layer", 0);
+    }
   }
   r.wrong = r.wrong_hit_miss + r.later_layer + r.off_surface;
   r.geometric_max = geometric.empty() ? 0 : *std::max_element(geometric.begin(), geometric.end());

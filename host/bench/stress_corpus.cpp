@@ -46,7 +46,7 @@ std::vector<std::string> stress_case_names()
 {
   return {"grazing_slab",   "neck_above",         "neck_below",         "coincident_pair", "coincident_200",
           "five_decades",   "far_from_origin",    "threshold_near_zero", "threshold_near_max", "camera_inside",
-          "subtractive",    "dense_overlap"};
+          "subtractive",    "dense_overlap",      "subtractive_crowd",  "hullless_crowd",  "grazing_dense_slab"};
 }
 
 std::vector<StressCase> stress_corpus(int kernel, int mode, int size)
@@ -148,6 +148,38 @@ std::vector<StressCase> stress_corpus(int kernel, int mode, int size)
     s.field.threshold = 0.5 * probe.value(-s.camera.position);  // half the interior field
     s.camera.position = {2.5, 2.0, 6.5};
     add("dense_overlap", s);
+  }
+  // More nodes on one ray than its cache holds (BC_RAY_CAPACITY, 64), none of whose hulls the ray
+  // crosses: the gather fills up before it reaches the surface behind them.
+  if (mode == BC_MODE_SUM) {  // 130 near-coincident subtractive nodes (hull 0) in front of a sphere
+    Scene s = base(kernel, mode, size, "subtractive_crowd");
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(-0.01, 0.01);
+    s.nodes.push_back({{0, 0, 0}, 1.2 * R, 1.0});
+    for (int i = 0; i < 130; ++i) s.nodes.push_back({{0.35 + u(rng), u(rng), 3.0 + u(rng)}, 0.8 * R, -1.0});
+    add("subtractive_crowd", s);
+  } else {  // 130 nodes too weak to reach T alone (no hull) that still dilute sum K^2 / sum K
+    Scene s = base(kernel, mode, size, "hullless_crowd");
+    std::mt19937 rng(12);
+    std::uniform_real_distribution<double> u(-1, 1);
+    s.nodes.push_back({{0, 0, 0}, 1.2 * R, 1.0});
+    for (int i = 0; i < 130; ++i)
+      s.nodes.push_back({{0.7 * u(rng), 0.7 * u(rng), 1.6 + 0.7 * u(rng)}, R, 0.6 * s.field.threshold});
+    add("hullless_crowd", s);
+  }
+  {  // A dense jittered slab (two layers of 16 x 16 small nodes) seen almost edge-on.
+    Scene s = base(kernel, mode, size, "grazing_dense_slab");
+    std::mt19937 rng(13);
+    std::uniform_real_distribution<double> jitter(-0.03, 0.03);
+    for (int i = 0; i < 16; ++i)
+      for (int j = 0; j < 16; ++j)
+        for (int k = 0; k < 2; ++k)
+          s.nodes.push_back({{(i - 7.5) * 0.2 + jitter(rng), k * 0.15 + jitter(rng), (j - 7.5) * 0.2 + jitter(rng)},
+                             0.3 * R, mode == BC_MODE_SUM ? 0.6 : 1.0});
+    s.camera.position = {0.1, 0.32, 5.5};
+    s.camera.look_at = {0, 0.12, 0};
+    s.camera.fov_y = 30;
+    add("grazing_dense_slab", s);
   }
   return out;
 }

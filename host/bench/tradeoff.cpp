@@ -91,8 +91,8 @@ std::vector<TradeoffRow> run_tradeoff(ClRuntime& runtime, const std::vector<Scen
   std::vector<TradeoffRow> rows;
   DeviceRenderer renderer(runtime);
   for (const Scene& base : scenes) {
-    if (verbose) std::printf("bench tradeoff: %s: certified double reference...\n", base.source.c_str());
-    CertifiedReference ref = certified_reference(base, 1e-4, false);
+    if (verbose) std::printf("bench tradeoff: %s: the independent judge (double, every node, certified)...\n", base.source.c_str());
+    ReferenceHits ref = independent_reference(base);
     for (const TradeoffSetting& st : settings) {
       Scene s = base;
       s.render.method = st.method;

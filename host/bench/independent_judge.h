@@ -1,0 +1,52 @@
+#pragma once
+// The independent judge of first hits. It shares nothing with the render path but the kernel
+// profiles (cl_kernels/field_kernels.h): its own camera rays, every node of the scene for every
+// ray (no tiles, hulls, caches or windows), double precision, and a certified root isolation:
+// along each ray the supports' entry and exit points cut t > 0 into pieces on which the set of
+// contributing nodes is fixed; each piece is bounded by interval arithmetic (q(t) is a parabola,
+// every profile decreases in q) and split front to back until the bound excludes T or the piece
+// is shorter than the resolution, where a sign change of F - T is checked by evaluation.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "scene/scene.h"
+
+namespace bc {
+
+struct JudgeSettings {
+  double resolution = 1e-9;          // pieces this short (relative to the median radius) are not split
+  size_t bound_budget = 2000000;     // interval bounds per ray before the ray is left undecided
+  int threads = 2;
+};
+
+// The first sign change of F - T along each pixel's ray, t > 0.
+struct FirstHits {
+  int width = 0, height = 0;
+  std::vector<uint8_t> hit;
+  std::vector<double> depth;         // t of the first crossing (the ray's length: its direction is unit)
+  std::vector<uint8_t> undecided;    // a piece at the resolution touched T without a sign change
+                                     // (a tangent ray), or the ray ran out of its bound budget
+  size_t hits = 0, undecided_count = 0;
+};
+
+// The scene as the judge sees it: sum or ratio mode (an sph scene must have its volumes
+// resolved first), at `threshold` in place of the scene's own.
+FirstHits judge_first_hits(const Scene& scene, double threshold, const JudgeSettings& settings = {});
+
+// A pixel's verdict from the reference's answers at T(1 - slack), T, T(1 + slack): the
+// "ambiguous pixel" rule, in this one place. A pixel is ambiguous when the hit/miss answer
+// flips within the slack, when the first layer's depth jumps by more than depth_jump within it,
+// or when the reference left it undecided at T.
+struct ReferenceHits {
+  std::string name;                  // "independent judge" or "double render"
+  FirstHits exact, lower, upper;
+  double threshold_slack = 1e-4;
+  bool ambiguous(size_t pixel, double depth_jump) const;
+};
+
+// The judge at the three thresholds.
+ReferenceHits independent_reference(const Scene& scene, double threshold_slack = 1e-4,
+                                    const JudgeSettings& settings = {});
+
+}  // namespace bc
