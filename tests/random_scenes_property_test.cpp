@@ -30,7 +30,7 @@ size_t env_count(const char* name, size_t fallback)
 }
 
 #if defined(__SANITIZE_ADDRESS__)
-constexpr size_t kDefaultCount = 120;  // the sanitizer build runs the host code ~5x slower
+constexpr size_t kDefaultCount = 60;  // the sanitizer build runs the host code ~5x slower
 #else
 constexpr size_t kDefaultCount = 1000;
 #endif

@@ -21,7 +21,7 @@ const char* kBenchUsage =
     "usage: blobcast bench tradeoff SCENE.json... --csv OUT.csv --plot OUT.png [options]\n"
     "  Sweeps method, Newton tolerance and iteration budget, tile size and the interval\n"
     "  search's hit tolerance; times each setting on the device and judges it against the\n"
-    "  double-precision interval-certified host reference.\n"
+    "  independent judge (double precision, every node, certified; docs/correctness.md).\n"
     "  --width N, --height N   render size (default: each scene's own)\n"
     "  --repeats N             frames per setting, the fastest is kept (default 3)\n"
     "  --device NAME|INDEX     OpenCL device\n"
