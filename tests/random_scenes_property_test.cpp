@@ -127,7 +127,8 @@ TEST(RandomScenes, DefaultMethodHasNoWrongPixelsAgainstTheIndependentJudge)
       ADD_FAILURE() << "scene " << i << " (" << what << "): wrong " << e.wrong << " (hit/miss " << e.wrong_hit_miss
                     << ", later layer " << e.later_layer << ", off surface " << e.off_surface << "), unresolved "
                     << e.unresolved << "; first: pixel " << e.first_wrong % img.width << "," << e.first_wrong / img.width
-                    << " " << e.first_wrong_kind << ", t " << e.first_wrong_t << " against " << e.first_wrong_reference_t
+                    << " " << e.first_wrong_kind << " (" << e.first_wrong_distance << " local radii from F = T), t "
+                    << e.first_wrong_t << " against " << e.first_wrong_reference_t
                     << " (median radius " << prepare_frame(s).median_radius << "); written to " << path;
       if (failed >= 20) break;
     }

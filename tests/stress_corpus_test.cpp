@@ -28,11 +28,12 @@ TEST_P(StressCorpus, CertifiedMethodHasNoWrongPixels)
     RenderedImage img = render_device(certified);
     ErrorReport e = compare_to_reference(certified, img, ref);
     EXPECT_EQ(e.unresolved, 0u);
-    EXPECT_EQ(e.wrong, 0u) << "hit/miss " << e.wrong_hit_miss << ", later layer " << e.later_layer << ", off surface "
+    EXPECT_EQ(e.wrong, 0u) << "against the " << ref.name << ": hit/miss " << e.wrong_hit_miss << ", later layer " << e.later_layer << ", off surface "
                            << e.off_surface << " (ambiguous skipped: " << e.ambiguous << ")";
     EXPECT_LT(e.ambiguous, pixels / 20) << "too many pixels left undecided by the reference";
-    ErrorReport second = compare_to_reference(certified, img, double_render_reference(c.scene));
-    EXPECT_EQ(second.wrong, 0u) << "against the double render: hit/miss " << second.wrong_hit_miss << ", later layer "
+    ReferenceHits second_ref = double_render_reference(c.scene);
+    ErrorReport second = compare_to_reference(certified, img, second_ref);
+    EXPECT_EQ(second.wrong, 0u) << "against the " << second_ref.name << ": hit/miss " << second.wrong_hit_miss << ", later layer "
                                 << second.later_layer << ", off surface " << second.off_surface;
 
     Scene newton = c.scene;

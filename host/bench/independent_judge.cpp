@@ -42,7 +42,7 @@ class RayJudge {
   {
   }
 
-  // k(q) and its slope through the shared profiles; q >= 1 gives 0.
+  // k(q) through the shared profiles; q >= 1 gives 0.
   double k(double q) const { return judge_profiles::kernel_value(&p_, q); }
 
   // F - T at t over the supports in `active` (every node whose support holds t is there).
@@ -79,10 +79,11 @@ class RayJudge {
         s_hi += n->s * k_lo;
       }
       mag += std::fabs(n->s) * k_hi;
-      // ratio mode (strengths > 0): F = sum K^2 / sum K is a weighted mean of the K_i.
-      sq_lo += (n->s * k_lo) * (n->s * k_lo);
-      sq_hi += (n->s * k_hi) * (n->s * k_hi);
-      k_max = std::max(k_max, n->s * k_hi);
+      if (mode_ == BC_MODE_RATIO) {  // strengths > 0: F = sum K^2 / sum K is a weighted mean of the K_i
+        sq_lo += (n->s * k_lo) * (n->s * k_lo);
+        sq_hi += (n->s * k_hi) * (n->s * k_hi);
+        k_max = std::max(k_max, n->s * k_hi);
+      }
     }
     // Each term is off by a few ulps (the profiles are polynomials or exp); the sums by the
     // number of terms: 1e-12 of the magnitude is far outside both for any count we render.
@@ -152,8 +153,6 @@ FirstHits judge_first_hits(const Scene& scene, double threshold, const JudgeSett
     fail(scene.source, ": the independent judge takes sum or ratio mode (resolve sph volumes first)");
   const Camera& cam = scene.camera;
   FirstHits out;
-  out.width = cam.width;
-  out.height = cam.height;
   size_t pixels = static_cast<size_t>(cam.width) * cam.height;
   out.hit.assign(pixels, 0);
   out.depth.assign(pixels, 0);

@@ -22,8 +22,7 @@ struct JudgeSettings {
 
 // The first sign change of F - T along each pixel's ray, t > 0.
 struct FirstHits {
-  int width = 0, height = 0;
-  std::vector<uint8_t> hit;
+  std::vector<uint8_t> hit;           // row-major, the camera's width x height
   std::vector<double> depth;         // t of the first crossing (the ray's length: its direction is unit)
   std::vector<uint8_t> undecided;    // a piece at the resolution touched T without a sign change
                                      // (a tangent ray), or the ray ran out of its bound budget

@@ -65,8 +65,6 @@ namespace {
 FirstHits first_hits_of(const ReferenceImage& r)
 {
   FirstHits h;
-  h.width = r.image.width;
-  h.height = r.image.height;
   size_t n = r.image.pixels.size();
   h.hit.resize(n);
   h.undecided.resize(n);
