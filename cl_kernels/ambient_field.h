@@ -233,7 +233,7 @@ BC_FN void ambient_ray_cell_load(BC_CONSTANT const AmbientGridInfo* g, BC_GLOBAL
     RayNode r;
     real hh;
     uint n = cell_nodes[begin + i];
-    if (!ray_node_make(&nodes[n], dir, &r, &hh)) continue;
+    if (!ray_node_make(&nodes[n], dir, 0, &r, &hh)) continue;
     cell->rec[cell->count] = r;
     cell->node[cell->count] = n;
     cell->count++;
@@ -287,14 +287,23 @@ BC_FN SegmentBound ambient_cell_bound(BC_CONSTANT const RenderParams* p, Ambient
   f.dhi = 0;
   f.slope_valid = 1;
   cell->evaluations++;
+  BoundRounding br = bound_rounding(p);
+  real weight = 0, dweight = 0;
   for (int i = 0; i < cell->count; ++i) {
-    NodeBound nb;
-    if (!node_bound(p, cell->rec[i], ta, tb, &nb)) continue;
+    NodeBound nb = node_bound(p, br, cell->rec[i], ta, tb);
     f.flo += nb.klo;
     f.fhi += nb.khi;
     f.dlo += nb.dlo;
     f.dhi += nb.dhi;
+    weight += nb.weight;
+    dweight += nb.dweight;
   }
+  /* the sums' rounding, as segment_bound widens them (ray_math.h) */
+  real rel = BC_REAL(0.5) * BC_REAL_EPS * ((real)cell->count + 18);
+  f.flo -= rel * weight;
+  f.fhi += rel * weight;
+  f.dlo -= rel * (br.lipschitz + 1) * dweight;
+  f.dhi += rel * (br.lipschitz + 1) * dweight;
   if (!cell->has_ambient) return f;
   real ua[3], ub[3], lo[3], hi[3];
   ambient_ray_cell_u(cell, ta, ua);
@@ -359,7 +368,7 @@ BC_FN vec3r ambient_cell_normal(BC_CONSTANT const RenderParams* p, BC_GLOBAL con
   a.s2 = 0;
   a.g1 = make_vec3r(0, 0, 0);
   a.g2 = make_vec3r(0, 0, 0);
-  for (int i = 0; i < cell->count; ++i) accum_gradient(p, &nodes[cell->node[i]], x, &a);
+  for (int i = 0; i < cell->count; ++i) accum_gradient(p, &nodes[cell->node[i]], make_vec3r(0, 0, 0), x, &a);
   vec3r grad = a.g1;
   if (cell->has_ambient) {
     real u[3], gu[3];

@@ -3,10 +3,13 @@
  * shading. Compiled as OpenCL C (device) and as C++ (host reference, float and double).
  * No include guard: the C++ side includes it once per precision namespace.
  *
- * Every ray starts at the camera, which is the local origin: node centres arrive relative
- * to it, so a scene far from the world origin loses no precision. Along the ray a node is a
- * 1-D quadratic: q(t) = (t - b)^2 / R^2 + h / R^2, with b the closest approach and h the
- * squared perpendicular distance. */
+ * The camera is the local origin: node centres arrive relative to it, so a scene far from
+ * the world origin loses no precision. Each ray is rebased to where it enters the first
+ * support it meets (RaySet.origin_t): t is measured from there, so near the surface t is small
+ * and its float resolution fine however far the camera is, and every evaluation along the ray
+ * sees the same rounded node positions. Z = origin_t + t. Along the ray a node is a 1-D
+ * quadratic: q(t) = (t - b)^2 / R^2 + h / R^2, with b the closest approach and h the squared
+ * perpendicular distance. */
 
 #ifndef BC_RAY_CAPACITY
 #define BC_RAY_CAPACITY 64 /* nodes a ray keeps in private memory; past it, evaluation streams */
@@ -31,6 +34,7 @@ typedef struct {
   int count;                      /* entries in the cache */
   int streaming;                  /* 1: the window holds more nodes than the cache */
   vec3r dir;
+  real origin_t;                  /* the rebase: t = 0 here is origin_t along the ray from the camera */
   vec3r forward;                  /* the camera's view axis: tile lists are sorted by depth along it */
   BC_GLOBAL const NodeT* nodes;
   BC_GLOBAL const uint* list;     /* the tile's node indices */
@@ -52,8 +56,8 @@ BC_FN vec3r node_centre(BC_GLOBAL const NodeT* n)
   return make_vec3r(n->centre_radius.x, n->centre_radius.y, n->centre_radius.z);
 }
 
-/* The node as seen by the ray; 0 when the ray misses its support. */
-BC_FN int ray_node_make(BC_GLOBAL const NodeT* n, vec3r dir, RayNode* out, real* h_out)
+/* The node as seen by the ray, t measured from origin_t; 0 when the ray misses its support. */
+BC_FN int ray_node_make(BC_GLOBAL const NodeT* n, vec3r dir, real origin_t, RayNode* out, real* h_out)
 {
   vec3r c = node_centre(n);
   real b = dot(c, dir);
@@ -61,7 +65,7 @@ BC_FN int ray_node_make(BC_GLOBAL const NodeT* n, vec3r dir, RayNode* out, real*
   real h = dot(perp, perp);
   real r = n->centre_radius.w;
   if (h >= r * r) return 0;
-  out->b = b;
+  out->b = b - origin_t;
   out->inv_r2 = n->strength_hull.w;
   out->hq = h * n->strength_hull.w;
   out->s = n->strength_hull.x;
@@ -174,7 +178,7 @@ BC_FN void field_at(BC_CONSTANT const RenderParams* p, RaySet* rs, real t, real*
     for (uint i = 0; i < rs->list_count; ++i) {
       RayNode r;
       real h;
-      if (ray_node_make(&rs->nodes[rs->list[i]], rs->dir, &r, &h)) accum_point(p, &a, r, t);
+      if (ray_node_make(&rs->nodes[rs->list[i]], rs->dir, rs->origin_t, &r, &h)) accum_point(p, &a, r, t);
     }
   }
   real T = p->threshold;
@@ -192,8 +196,12 @@ BC_FN void field_at(BC_CONSTANT const RenderParams* p, RaySet* rs, real t, real*
 }
 
 /* ---- interval bounds over a segment [ta, tb] ------------------------------------------- */
-/* Exact per node: q is a parabola in t, so its range over the segment comes from the
- * closest point and the farther end; k and dk/dq are monotone in q. */
+/* Exact per node in real arithmetic: q is a parabola in t, so its range over the segment comes
+ * from the closest point and the farther end; k and dk/dq are monotone in q. In float each
+ * bound is widened outward by a bound on its rounding error, so that an excluded segment is
+ * excluded for the float scene the device holds (docs/scene-format.md, "Certified in float"):
+ * per node by BoundRounding's units of u = eps/2 times |s| (for the slope, times the node's
+ * largest |dq/dt| on the segment), per sum of n terms by (n + 18) u times the sum of |terms|. */
 
 typedef struct {
   real lo, hi;
@@ -208,36 +216,79 @@ BC_FN Interval interval_mul(Interval a, Interval b)
   return r;
 }
 
+/* Per node, in units of u: the rounding of s*k(q) (value) and of s*dk/dq per unit |dq/dt|
+ * (slope), each twice the sum of q's relative error (4 u) times the profile's Lipschitz
+ * constant and the profile's own evaluation error (OpenCL's 3 ulp sqrt and exp included). */
 typedef struct {
-  real klo, khi;  /* the node's contribution s*k over the segment */
-  real dlo, dhi;  /* its t-derivative over the segment */
+  real value, slope;
+  real lipschitz; /* max |dk/dq| on [0, 1) */
+} BoundRounding;
+
+BC_FN BoundRounding bound_rounding(BC_CONSTANT const RenderParams* p)
+{
+  BoundRounding r;
+  switch (BC_KERNEL_OF(p)) {
+    case BC_KERNEL_POLY6:
+      r.value = 40, r.slope = 82, r.lipschitz = 3;
+      break;
+    case BC_KERNEL_BLOB:
+      r.value = 28, r.slope = 38, r.lipschitz = 2;
+      break;
+    case BC_KERNEL_WYVILL:
+      r.value = 64, r.slope = 82, r.lipschitz = BC_REAL(22.0 / 9.0);
+      break;
+    case BC_KERNEL_CUBIC:
+      r.value = 96, r.slope = 120, r.lipschitz = 6;
+      break;
+    default: { /* BC_KERNEL_BLINN: the error of exp, amplified by 1 / (1 - e^-a) */
+      real a = (real)p->sharpness, amp = 1 / (1 - (real)p->blinn_floor);
+      r.value = 2 * ((6 * a + 14) * amp + 2);
+      r.slope = 2 * ((6 * a * a + 16 * a) * amp + 2);
+      r.lipschitz = a * amp;
+      break;
+    }
+  }
+  return r;
+}
+
+typedef struct {
+  real klo, khi;  /* the node's contribution s*k over the segment, widened for rounding */
+  real dlo, dhi;  /* its t-derivative over the segment, widened */
+  real weight;    /* |s| when the support reaches the segment, else 0 */
+  real dweight;   /* |s| times the largest |dq/dt| on the segment, likewise */
 } NodeBound;
 
-/* 0 when the node's support does not reach the segment. */
-BC_FN int node_bound(BC_CONSTANT const RenderParams* p, RayNode r, real ta, real tb, NodeBound* nb)
+/* Without branches (the masked profiles are 0 at q >= 1): a node whose support misses the
+ * segment bounds to exactly [0, 0] with weight 0, so a loop of these vectorises. */
+BC_FN NodeBound node_bound(BC_CONSTANT const RenderParams* p, BoundRounding br, RayNode r, real ta, real tb)
 {
+  const real u = BC_REAL(0.5) * BC_REAL_EPS;
   real d_near = clamp(r.b, ta, tb) - r.b;
   real d_far = fmax(fabs(ta - r.b), fabs(tb - r.b));
   real qmin = d_near * d_near * r.inv_r2 + r.hq;
-  if (qmin >= 1) return 0;
   real qmax = d_far * d_far * r.inv_r2 + r.hq;
-  real k_near = r.s * kernel_value(p, qmin), k_far = r.s * kernel_value(p, qmax);
-  nb->klo = fmin(k_near, k_far);
-  nb->khi = fmax(k_near, k_far);
+  real k_near, k_far, s_near, s_far;
+  kernel_value_slope_masked(p, qmin, &k_near, &s_near);
+  kernel_value_slope_masked(p, qmax, &k_far, &s_far);
+  k_near *= r.s, k_far *= r.s, s_near *= r.s, s_far *= r.s;
+  /* A support that q's rounding puts just outside the segment may still reach it. */
+  real reaches = qmin < 1 + 8 * u ? (real)1 : (real)0;
   Interval slope, dq;
-  slope.lo = r.s * kernel_slope(p, qmin);
-  slope.hi = r.s * kernel_slope(p, qmax);
-  if (slope.lo > slope.hi) {
-    real x = slope.lo;
-    slope.lo = slope.hi;
-    slope.hi = x;
-  }
+  slope.lo = fmin(s_near, s_far);
+  slope.hi = fmax(s_near, s_far);
   dq.lo = 2 * (ta - r.b) * r.inv_r2;
   dq.hi = 2 * (tb - r.b) * r.inv_r2;
   Interval d = interval_mul(slope, dq);
-  nb->dlo = d.lo;
-  nb->dhi = d.hi;
-  return 1;
+  NodeBound nb;
+  nb.weight = reaches * fabs(r.s);
+  nb.dweight = nb.weight * fmax(fabs(dq.lo), fabs(dq.hi));
+  real ev = u * br.value * nb.weight, ed = u * br.slope * nb.dweight;
+  nb.klo = fmin(k_near, k_far) - ev;
+  nb.khi = fmax(k_near, k_far) + ev;
+  if (BC_MODE_OF(p) == BC_MODE_RATIO) nb.klo = fmax(nb.klo, (real)0); /* s > 0 there, so k >= 0 */
+  nb.dlo = d.lo - ed;
+  nb.dhi = d.hi + ed;
+  return nb;
 }
 
 typedef struct {
@@ -246,109 +297,117 @@ typedef struct {
   int slope_valid;
 } SegmentBound;
 
-/* Accumulates one node's bound; `pass` 0 gathers values (and the sum mode's slope),
- * pass 1 the ratio mode's slope, which needs F's range from pass 0. */
-BC_FN void accum_bound(BC_CONSTANT const RenderParams* p, RayNode r, real ta, real tb, int pass,
-                       SegmentBound* f, real* acc)
+/* The sums of pass 0: sum klo, sum khi, sum klo^2, sum khi^2, max khi, sum dlo, sum dhi,
+ * sum weight, sum dweight. */
+#define BC_BOUND_SUMS 9
+
+BC_FN void add_node_bound(BC_CONSTANT const RenderParams* p, NodeBound nb, real* acc)
 {
-  NodeBound nb;
-  if (!node_bound(p, r, ta, tb, &nb)) return;
-  if (pass == 0) {
-    acc[0] += nb.klo;
-    acc[1] += nb.khi;
+  (void)p; /* unread where the mode is a build-time define */
+  acc[0] += nb.klo;
+  acc[1] += nb.khi;
+  if (BC_MODE_OF(p) == BC_MODE_RATIO) {
     acc[2] += nb.klo * nb.klo;
     acc[3] += nb.khi * nb.khi;
     acc[4] = fmax(acc[4], nb.khi);
-    acc[5] += nb.dlo;
-    acc[6] += nb.dhi;
-  } else {
-    /* d/dt (sum K^2 / sum K) = sum K'_i (2 K_i - F) / sum K */
-    Interval kd, w;
-    kd.lo = nb.dlo;
-    kd.hi = nb.dhi;
-    w.lo = 2 * nb.klo - f->fhi;
-    w.hi = 2 * nb.khi - f->flo;
-    Interval term = interval_mul(kd, w);
-    acc[0] += term.lo;
-    acc[1] += term.hi;
   }
+  acc[5] += nb.dlo;
+  acc[6] += nb.dhi;
+  acc[7] += nb.weight;
+  acc[8] += nb.dweight;
 }
 
-/* Pass 0 over the cache in BC_LANES independent partial sums, without branches: a node whose
- * support misses the segment bounds to exactly [0, 0] here (the masked profiles are 0 at
- * q >= 1), the same sums node_bound's early return gives, so the loop vectorises. */
-BC_FN void bound_cache_values(BC_CONSTANT const RenderParams* p, const RaySet* rs, real ta, real tb, real* acc)
+/* Accumulates one node's bound; `pass` 0 gathers values (and the sum mode's slope),
+ * pass 1 the ratio mode's slope, which needs F's range from pass 0: acc[0..1] the sum of
+ * the terms' ranges, acc[2] the sum of their largest magnitudes. */
+BC_FN void accum_bound(BC_CONSTANT const RenderParams* p, BoundRounding br, RayNode r, real ta, real tb, int pass,
+                       const SegmentBound* f, real* acc)
 {
-  real lane[7][BC_LANES];
-  for (int a = 0; a < 7; ++a)
+  const real u = BC_REAL(0.5) * BC_REAL_EPS;
+  NodeBound nb = node_bound(p, br, r, ta, tb);
+  if (!(nb.weight > 0)) return;
+  if (pass == 0) {
+    add_node_bound(p, nb, acc);
+    return;
+  }
+  /* d/dt (sum K^2 / sum K) = sum K'_i (2 K_i - F) / sum K */
+  Interval kd, w;
+  real ew = 2 * u * (2 * nb.khi + f->fhi);
+  kd.lo = nb.dlo;
+  kd.hi = nb.dhi;
+  w.lo = 2 * nb.klo - f->fhi - ew;
+  w.hi = 2 * nb.khi - f->flo + ew;
+  Interval term = interval_mul(kd, w);
+  real m = fmax(fabs(term.lo), fabs(term.hi));
+  acc[0] += term.lo - 2 * u * m;
+  acc[1] += term.hi + 2 * u * m;
+  acc[2] += m;
+}
+
+/* Pass 0 over the cache in BC_LANES independent partial sums, without branches. */
+BC_FN void bound_cache_values(BC_CONSTANT const RenderParams* p, BoundRounding br, const RaySet* rs, real ta,
+                              real tb, real* acc)
+{
+  real lane[BC_BOUND_SUMS][BC_LANES];
+  for (int a = 0; a < BC_BOUND_SUMS; ++a)
     for (int l = 0; l < BC_LANES; ++l) lane[a][l] = 0;
   int full = rs->count - rs->count % BC_LANES;
   for (int base = 0; base < full; base += BC_LANES)
     for (int l = 0; l < BC_LANES; ++l) {
-      RayNode r = rs->rec[base + l];
-      real d_near = clamp(r.b, ta, tb) - r.b;
-      real d_far = fmax(fabs(ta - r.b), fabs(tb - r.b));
-      real qmin = d_near * d_near * r.inv_r2 + r.hq;
-      real qmax = d_far * d_far * r.inv_r2 + r.hq;
-      real k_near, k_far, s_near, s_far;
-      kernel_value_slope_masked(p, qmin, &k_near, &s_near);
-      kernel_value_slope_masked(p, qmax, &k_far, &s_far);
-      k_near *= r.s, k_far *= r.s, s_near *= r.s, s_far *= r.s;
-      real klo = fmin(k_near, k_far), khi = fmax(k_near, k_far);
-      Interval slope, dq;
-      slope.lo = fmin(s_near, s_far);
-      slope.hi = fmax(s_near, s_far);
-      dq.lo = 2 * (ta - r.b) * r.inv_r2;
-      dq.hi = 2 * (tb - r.b) * r.inv_r2;
-      Interval d = interval_mul(slope, dq);
-      lane[0][l] += klo;
-      lane[1][l] += khi;
-      lane[2][l] += klo * klo;
-      lane[3][l] += khi * khi;
-      lane[4][l] = fmax(lane[4][l], khi);
-      lane[5][l] += d.lo;
-      lane[6][l] += d.hi;
+      NodeBound nb = node_bound(p, br, rs->rec[base + l], ta, tb);
+      real one[BC_BOUND_SUMS];
+      for (int a = 0; a < BC_BOUND_SUMS; ++a) one[a] = lane[a][l];
+      add_node_bound(p, nb, one);
+      for (int a = 0; a < BC_BOUND_SUMS; ++a) lane[a][l] = one[a];
     }
   for (int l = 0; l < BC_LANES; ++l) {
-    for (int a = 0; a < 7; ++a)
+    for (int a = 0; a < BC_BOUND_SUMS; ++a)
       if (a != 4) acc[a] += lane[a][l];
     acc[4] = fmax(acc[4], lane[4][l]);
   }
-  for (int i = full; i < rs->count; ++i) accum_bound(p, rs->rec[i], ta, tb, 0, 0, acc);
+  for (int i = full; i < rs->count; ++i) accum_bound(p, br, rs->rec[i], ta, tb, 0, 0, acc);
 }
 
-BC_FN void bound_pass(BC_CONSTANT const RenderParams* p, RaySet* rs, real ta, real tb, int pass,
-                      SegmentBound* f, real* acc)
+BC_FN void bound_pass(BC_CONSTANT const RenderParams* p, BoundRounding br, RaySet* rs, real ta, real tb, int pass,
+                      const SegmentBound* f, real* acc)
 {
   if (!rs->streaming && pass == 0) {
-    bound_cache_values(p, rs, ta, tb, acc);
+    bound_cache_values(p, br, rs, ta, tb, acc);
   } else if (!rs->streaming) {
-    for (int i = 0; i < rs->count; ++i) accum_bound(p, rs->rec[i], ta, tb, pass, f, acc);
+    for (int i = 0; i < rs->count; ++i) accum_bound(p, br, rs->rec[i], ta, tb, pass, f, acc);
   } else {
     for (uint i = 0; i < rs->list_count; ++i) {
       RayNode r;
       real h;
-      if (ray_node_make(&rs->nodes[rs->list[i]], rs->dir, &r, &h)) accum_bound(p, r, ta, tb, pass, f, acc);
+      if (ray_node_make(&rs->nodes[rs->list[i]], rs->dir, rs->origin_t, &r, &h))
+        accum_bound(p, br, r, ta, tb, pass, f, acc);
     }
   }
 }
 
 BC_FN SegmentBound segment_bound(BC_CONSTANT const RenderParams* p, RaySet* rs, real ta, real tb)
 {
-  real acc[7] = {0, 0, 0, 0, 0, 0, 0};
+  const real u = BC_REAL(0.5) * BC_REAL_EPS;
+  real acc[BC_BOUND_SUMS];
+  for (int a = 0; a < BC_BOUND_SUMS; ++a) acc[a] = 0;
   SegmentBound f;
   rs->evaluations++;
-  bound_pass(p, rs, ta, tb, 0, &f, acc);
+  BoundRounding br = bound_rounding(p);
+  bound_pass(p, br, rs, ta, tb, 0, &f, acc);
+  /* n + 18 units: the sums' own rounding (n terms in lanes), the widening's additions, slack */
+  real rel = u * ((real)(rs->streaming ? rs->list_count : (uint)rs->count) + 18);
   if (BC_MODE_OF(p) == BC_MODE_SUM) {
-    f.flo = acc[0];
-    f.fhi = acc[1];
-    f.dlo = acc[5];
-    f.dhi = acc[6];
+    real w = rel * acc[7], wd = rel * (br.lipschitz + 1) * acc[8];
+    f.flo = acc[0] - w;
+    f.fhi = acc[1] + w;
+    f.dlo = acc[5] - wd;
+    f.dhi = acc[6] + wd;
     f.slope_valid = 1;
     return f;
   }
-  /* ratio: F is a weighted mean of the K_i, so it never exceeds the largest. */
-  real s1lo = acc[0], s1hi = acc[1];
+  /* ratio: F is a weighted mean of the K_i, so it never exceeds the largest. The sums are of
+   * terms >= 0, so their rounding is relative. */
+  real s1lo = acc[0] * (1 - rel), s1hi = acc[1] * (1 + rel);
   f.slope_valid = 0;
   f.dlo = 0;
   f.dhi = 0;
@@ -357,26 +416,32 @@ BC_FN SegmentBound segment_bound(BC_CONSTANT const RenderParams* p, RaySet* rs, 
     f.fhi = 0;
     return f;
   }
-  f.flo = acc[2] / s1hi;
+  f.flo = acc[2] * (1 - rel - 2 * u) / s1hi * (1 - 6 * u);
   f.fhi = acc[4];
   if (s1lo > 0) {
-    f.fhi = fmin(f.fhi, acc[3] / s1lo);
-    real dacc[7] = {0, 0, 0, 0, 0, 0, 0};
-    bound_pass(p, rs, ta, tb, 1, &f, dacc);
+    f.fhi = fmin(f.fhi, acc[3] * (1 + rel + 2 * u) / s1lo * (1 + 6 * u));
+    real dacc[BC_BOUND_SUMS];
+    for (int a = 0; a < BC_BOUND_SUMS; ++a) dacc[a] = 0;
+    bound_pass(p, br, rs, ta, tb, 1, &f, dacc);
     Interval num, inv;
-    num.lo = dacc[0];
-    num.hi = dacc[1];
-    inv.lo = 1 / s1hi;
-    inv.hi = 1 / s1lo;
+    num.lo = dacc[0] - rel * dacc[2];
+    num.hi = dacc[1] + rel * dacc[2];
+    inv.lo = (1 - 6 * u) / s1hi;
+    inv.hi = (1 + 6 * u) / s1lo;
     Interval d = interval_mul(num, inv);
-    f.dlo = d.lo;
-    f.dhi = d.hi;
+    real m = fmax(fabs(d.lo), fabs(d.hi));
+    f.dlo = d.lo - 2 * u * m;
+    f.dhi = d.hi + 2 * u * m;
     f.slope_valid = 1;
   }
   return f;
 }
 
 /* ---- root finding ---------------------------------------------------------------------- */
+
+/* The finest step t can take where it is: tolerances in t never go below it, or a far ray
+ * could never meet them. */
+BC_FN real t_resolution(real t) { return 4 * BC_REAL_EPS * fabs(t); }
 
 #define BC_SEARCH_NONE 0
 #define BC_SEARCH_FOUND 1
@@ -402,12 +467,13 @@ BC_FN int ray_gather(RaySet* rs, real w0, real w1, real* hull_begin, real* hull_
       /* Tile lists run front to back by the depth where each support begins, and a point
        * at depth z along the view axis lies at t >= z on the ray: once the cache is full,
        * a node that begins beyond the overflow point, and every node after it, is not needed. */
-      real key = dot(node_centre(node), rs->forward) - node->centre_radius.w;
-      if (key > 0 && key > ob + BC_REAL(1e-5) * (fabs(ob) + node->centre_radius.w)) break;
+      real key = dot(node_centre(node), rs->forward) - node->centre_radius.w; /* from the camera */
+      if (key > 0 && key - rs->origin_t > ob + BC_REAL(1e-5) * (fabs(ob) + rs->origin_t + node->centre_radius.w))
+        break;
     }
     RayNode r;
     real h;
-    if (!ray_node_make(node, rs->dir, &r, &h)) continue;
+    if (!ray_node_make(node, rs->dir, rs->origin_t, &r, &h)) continue;
     real r2 = node->centre_radius.w * node->centre_radius.w;
     real reach = sqrt(r2 - h);
     if (r.b + reach < w0 || r.b - reach > w1) continue;
@@ -449,6 +515,25 @@ BC_FN int ray_gather(RaySet* rs, real w0, real w1, real* hull_begin, real* hull_
   return n;
 }
 
+/* Where the ray enters the first support it meets (t from the camera), BC_REAL_MAX when it
+ * meets none. Tile lists run front to back by the depth where each support begins, and a
+ * point at depth z > 0 lies at t >= z on the ray, so the scan stops at the first node that
+ * begins beyond the best entry so far. */
+BC_FN real ray_entry(const RaySet* rs)
+{
+  real best = BC_REAL_MAX;
+  for (uint i = 0; i < rs->list_count; ++i) {
+    BC_GLOBAL const NodeT* node = &rs->nodes[rs->list[i]];
+    real key = dot(node_centre(node), rs->forward) - node->centre_radius.w;
+    if (key > 0 && key > best) break;
+    RayNode r;
+    real h;
+    if (!ray_node_make(node, rs->dir, 0, &r, &h)) continue;
+    best = fmin(best, r.b - sqrt(node->centre_radius.w * node->centre_radius.w - h));
+  }
+  return best;
+}
+
 /* One span cluster [A, B] with sign s0 at A. Returns the search result and the root. */
 BC_FN int solve_cluster(BC_CONSTANT const RenderParams* p, RaySet* rs, int first, int last, real A,
                         real B, int s0, RayResult* res, real* root)
@@ -477,7 +562,7 @@ BC_FN int solve_window(BC_CONSTANT const RenderParams* p, RaySet* rs, real w0, r
     /* Too many nodes to cache, so no spans either: certify the whole window. */
     if (BC_METHOD_OF(p) != BC_METHOD_INTERVAL) res->flags |= BC_FLAG_FELL_BACK;
     int budget = p->interval_budget;
-    int r = interval_search(p, rs, w0, w1, *sign, &budget, root);
+    int r = interval_search(p, rs, w0, w1, *sign, &budget, &res->flags, root);
     if (r == BC_SEARCH_FOUND) res->status = BC_STATUS_INTERVAL;
     if (r == BC_SEARCH_BUDGET) res->status = BC_STATUS_UNRESOLVED;
     return r;
@@ -511,9 +596,11 @@ typedef struct {
   vec3r g1, g2;
 } GradientAccum;
 
-BC_FN void accum_gradient(BC_CONSTANT const RenderParams* p, BC_GLOBAL const NodeT* n, vec3r x, GradientAccum* a)
+/* x: the point relative to `o`, the ray's rebased origin (both relative to the camera). */
+BC_FN void accum_gradient(BC_CONSTANT const RenderParams* p, BC_GLOBAL const NodeT* n, vec3r o, vec3r x,
+                          GradientAccum* a)
 {
-  vec3r d = x - node_centre(n);
+  vec3r d = x - (node_centre(n) - o);
   real q = dot(d, d) * n->strength_hull.w;
   if (q >= 1) return;
   real s = n->strength_hull.x;
@@ -529,16 +616,16 @@ BC_FN void accum_gradient(BC_CONSTANT const RenderParams* p, BC_GLOBAL const Nod
  * every node there, else over the tile list. */
 BC_FN vec3r field_normal(BC_CONSTANT const RenderParams* p, const RaySet* rs, real t)
 {
-  vec3r x = t * rs->dir;
+  vec3r x = t * rs->dir, o = rs->origin_t * rs->dir;
   GradientAccum a;
   a.s1 = 0;
   a.s2 = 0;
   a.g1 = make_vec3r(0, 0, 0);
   a.g2 = make_vec3r(0, 0, 0);
   if (!rs->streaming) {
-    for (int i = 0; i < rs->count; ++i) accum_gradient(p, &rs->nodes[rs->node[i]], x, &a);
+    for (int i = 0; i < rs->count; ++i) accum_gradient(p, &rs->nodes[rs->node[i]], o, x, &a);
   } else {
-    for (uint i = 0; i < rs->list_count; ++i) accum_gradient(p, &rs->nodes[rs->list[i]], x, &a);
+    for (uint i = 0; i < rs->list_count; ++i) accum_gradient(p, &rs->nodes[rs->list[i]], o, x, &a);
   }
   vec3r grad = a.g1;
   if (BC_MODE_OF(p) == BC_MODE_RATIO && a.s1 > 0) grad = (1 / a.s1) * (a.g2 - (a.s2 / a.s1) * a.g1);
@@ -556,6 +643,24 @@ BC_FN vec3r camera_ray(BC_CONSTANT const RenderParams* p, int i, int j)
   vec3r u = make_vec3r(p->up.x, p->up.y, p->up.z);
   vec3r d = f + x * r + y * u;
   return (1 / sqrt(dot(d, d))) * d;
+}
+
+/* |d| - 1 for a direction normalised in float, to about eps^2: squares split exactly by fma,
+ * sums by Knuth's two-sum. The float normalisation leaves |d| off 1 by a few eps, which at
+ * 10^5 radii from the camera moves a depth by several ulp; Z corrects for it (trace_ray). */
+BC_FN real two_sum_error(real a, real b, real s)
+{
+  real bb = s - a;
+  return (a - (s - bb)) + (b - bb);
+}
+
+BC_FN real ray_length_excess(vec3r d)
+{
+  real px = d.x * d.x, py = d.y * d.y, pz = d.z * d.z;
+  real split = fma(d.x, d.x, -px) + fma(d.y, d.y, -py) + fma(d.z, d.z, -pz);
+  real s = px + py, s2 = s + pz;
+  real rest = two_sum_error(px, py, s) + two_sum_error(s, pz, s2) + split;
+  return BC_REAL(0.5) * ((s2 - 1) + rest); /* s2 - 1 is exact: s2 is near 1 */
 }
 
 /* A ray that met nothing yet: the start of every trace. */
@@ -583,6 +688,11 @@ BC_FN RayResult trace_ray(BC_CONSTANT const RenderParams* p, BC_GLOBAL const Nod
   rs.list = list;
   rs.list_count = list_count;
   rs.evaluations = 0;
+  rs.origin_t = 0;
+  real entry = ray_entry(&rs);
+  if (entry == BC_REAL_MAX) return res; /* no support on this ray */
+  /* A hair before the entry, so that rounding in the rebased positions cannot cut it off. */
+  if (entry > 0) rs.origin_t = entry - 4 * BC_REAL_EPS * entry;
 
   /* Windows front to back. Each gather caches the nodes that meet the ray from w0 on, up to
    * the capacity; the window ends where the first node that did not fit begins, so the
@@ -605,7 +715,7 @@ BC_FN RayResult trace_ray(BC_CONSTANT const RenderParams* p, BC_GLOBAL const Nod
         real b = dot(node_centre(nd), dir), hull = nd->strength_hull.y;
         vec3r perp = node_centre(nd) - b * dir;
         real h = dot(perp, perp);
-        if (h < hull * hull) w1 = fmax(w1, b + sqrt(hull * hull - h));
+        if (h < hull * hull) w1 = fmax(w1, (b - rs.origin_t) + sqrt(hull * hull - h));
       }
       more = 0;
     }
@@ -628,7 +738,10 @@ BC_FN RayResult trace_ray(BC_CONSTANT const RenderParams* p, BC_GLOBAL const Nod
   }
   res.evaluations = rs.evaluations;
   if (r == BC_SEARCH_FOUND) {
-    res.t = root;
+    /* The node records take dir as unit: b = c.dir puts a node (1 + excess) times as far
+     * along the ray as it is, and every t with it. */
+    real t = rs.origin_t + root;
+    res.t = t - t * ray_length_excess(dir);
     res.normal = field_normal(p, &rs, root);
   }
   return res;

@@ -11,7 +11,7 @@
  * inside the bracket, bisection otherwise. Always converges. */
 BC_FN real BC_RF_NAME(refine_bracket)(BC_CONSTANT const RenderParams* p, BC_RF_STATE* rs, real lo, real hi, int s0)
 {
-  real tol = p->hit_tolerance;
+  real tol = fmax((real)p->hit_tolerance, t_resolution(fmax(fabs(lo), fabs(hi))));
   real t = BC_REAL(0.5) * (lo + hi);
   for (int it = 0; it < 64 && hi - lo > tol; ++it) {
     real g, dg;
@@ -28,16 +28,16 @@ BC_FN real BC_RF_NAME(refine_bracket)(BC_CONSTANT const RenderParams* p, BC_RF_S
 
 /* The first t in (a0, b0] where the sign of g leaves s0 (the sign at a0), isolated by
  * subdividing front to back: a segment is skipped when F's bound excludes T, or when F is
- * monotone on it and keeps its sign at the far end. Segments below hit_tolerance that keep
- * their end sign are skipped too (features thinner than the tolerance). */
+ * monotone on it and keeps its sign at the far end. Segments below hit_tolerance (or past
+ * the stack's depth) that keep their end sign are skipped too, uncertified: a feature thinner
+ * than the tolerance may hide there, and *flags gets BC_FLAG_UNCERTIFIED. */
 BC_FN int BC_RF_NAME(interval_search)(BC_CONSTANT const RenderParams* p, BC_RF_STATE* rs, real a0, real b0,
-                                       int s0, int* budget, real* t_root)
+                                       int s0, int* budget, uint* flags, real* t_root)
 {
   real stack[BC_INTERVAL_STACK];
   int top = 0;
   real a = a0, b = b0;
   real T = p->threshold;
-  real tol = p->hit_tolerance;
   for (;;) {
     if (*budget <= 0) return BC_SEARCH_BUDGET;
     (*budget)--;
@@ -45,6 +45,7 @@ BC_FN int BC_RF_NAME(interval_search)(BC_CONSTANT const RenderParams* p, BC_RF_S
     int excluded = s0 < 0 ? (f.fhi <= T) : (f.flo > T);
     if (!excluded) {
       int monotone = f.slope_valid && (f.dlo > 0 || f.dhi < 0);
+      real tol = fmax((real)p->hit_tolerance, t_resolution(b));
       if (monotone || b - a <= tol || top == BC_INTERVAL_STACK) {
         real g, dg;
         BC_RF_FIELD_AT(p, rs, b, &g, &dg);
@@ -52,6 +53,7 @@ BC_FN int BC_RF_NAME(interval_search)(BC_CONSTANT const RenderParams* p, BC_RF_S
           *t_root = BC_RF_NAME(refine_bracket)(p, rs, a, b, s0);
           return BC_SEARCH_FOUND;
         }
+        if (!monotone) *flags |= BC_FLAG_UNCERTIFIED;
       } else {
         stack[top++] = b;
         b = BC_REAL(0.5) * (a + b);
@@ -75,7 +77,7 @@ BC_FN int BC_RF_NAME(newton_solve)(BC_CONSTANT const RenderParams* p, BC_RF_STAT
     (*iterations)++;
     real tn = t - g / dg;
     if (!(tn >= A && tn <= B)) return 0; /* left the bracket, or dg = 0 */
-    if (fabs(tn - t) <= p->newton_tolerance) {
+    if (fabs(tn - t) <= fmax((real)p->newton_tolerance, t_resolution(tn))) {
       *root = tn;
       return 1;
     }
@@ -100,9 +102,9 @@ BC_FN int BC_RF_NAME(settle_root)(BC_CONSTANT const RenderParams* p, BC_RF_STATE
   if (method != BC_METHOD_INTERVAL) {
     if (found) {
       int budget = p->interval_budget;
-      real tol = p->hit_tolerance;
+      real tol = fmax((real)p->hit_tolerance, t_resolution(*root));
       real before = *root - tol, unused;
-      int earlier = before > A ? BC_RF_NAME(interval_search)(p, rs, A, before, s0, &budget, &unused) : BC_SEARCH_NONE;
+      int earlier = before > A ? BC_RF_NAME(interval_search)(p, rs, A, before, s0, &budget, &res->flags, &unused) : BC_SEARCH_NONE;
       if (earlier == BC_SEARCH_NONE) {
         real g, dg;
         BC_RF_FIELD_AT(p, rs, fmin(*root + tol, B), &g, &dg);
@@ -115,7 +117,7 @@ BC_FN int BC_RF_NAME(settle_root)(BC_CONSTANT const RenderParams* p, BC_RF_STATE
     res->flags |= BC_FLAG_FELL_BACK;
   }
   int budget = p->interval_budget;
-  int r = BC_RF_NAME(interval_search)(p, rs, A, B, s0, &budget, root);
+  int r = BC_RF_NAME(interval_search)(p, rs, A, B, s0, &budget, &res->flags, root);
   if (r == BC_SEARCH_FOUND) res->status = BC_STATUS_INTERVAL;
   if (r == BC_SEARCH_BUDGET) res->status = BC_STATUS_UNRESOLVED;
   return r;

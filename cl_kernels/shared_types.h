@@ -39,6 +39,7 @@
 /* Pixel flags. */
 #define BC_FLAG_FELL_BACK 1u   /* the ray left Newton for the interval search */
 #define BC_FLAG_STREAMED 2u    /* more nodes on the ray than the ray cache holds: evaluated from the tile list */
+#define BC_FLAG_UNCERTIFIED 4u /* the interval search skipped a segment at hit_tolerance it could not exclude */
 
 #define BC_MAX_LIGHTS 4
 

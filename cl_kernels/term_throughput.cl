@@ -27,7 +27,7 @@ __kernel void gather_rays(__global const Node* nodes, uint node_count, __global 
   for (uint i = 0; i < node_count && n < BC_RAY_CAPACITY; ++i) {
     RayNode rec;
     real h;
-    if (ray_node_make(&nodes[i], dir, &rec, &h)) caches[r * BC_RAY_CAPACITY + n++] = rec;
+    if (ray_node_make(&nodes[i], dir, 0, &rec, &h)) caches[r * BC_RAY_CAPACITY + n++] = rec;
   }
   counts[r] = n;
 }

@@ -11,6 +11,7 @@ add_executable(blobcast_tests
   stress_corpus_test.cpp
   independent_judge_test.cpp
   random_scenes_property_test.cpp
+  far_camera_test.cpp
   sph_volumes_test.cpp
   particle_reader_test.cpp
   bench_scale_test.cpp

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
+#include "bench/reference_compare.h"
 #include "bench_command.h"
 #include "cl/cl_runtime.h"
 #include "io/image_output.h"
@@ -64,7 +65,10 @@ const char* kRenderUsage =
     "                          grid (the poster's approximation; render.k_largest, 0 = exact, sum/sph)\n"
     "  --ambient-resolution R  the ambient grid's cells along its longest axis (render.ambient_resolution)\n"
     "  --device NAME|INDEX     OpenCL device (also $BLOBCAST_DEVICE; default: a GPU, else the first)\n"
-    "  --reference             render with the host reference (C++, double) instead of OpenCL\n"
+    "  --reference             render with the independent judge (C++, double, every node, certified\n"
+    "                          root isolation; docs/correctness.md) instead of OpenCL\n"
+    "  --double-reference      render with the render path's own algorithm compiled in double (the\n"
+    "                          second check: float against double of one algorithm)\n"
     "  --repeat N              render N times and report the fastest (timing)\n"
     "  --binning B             device (default): tile lists built on the device; host: the reference\n"
     "                          binning on the CPU (the same lists)\n"
@@ -132,11 +136,32 @@ int cmd_devices()
 
 // blobcast render --frames: one runtime and kernel for the whole sequence, a fixed camera,
 // per-frame failures reported without stopping the rest (docs/particles.md, "Sequences").
+// The host renderers: --reference (the independent judge), --double-reference (ray_math.h in double).
+enum class HostRender { None, Judge, Double };
+
+const char* host_render_description(HostRender kind)
+{
+  return kind == HostRender::Judge ? "independent judge (C++, double precision, every node, 2 threads)"
+                                   : "double render (the render path's algorithm in C++ double, 2 threads)";
+}
+
+RenderedImage render_on_host(HostRender kind, const Scene& scene, const FrameSetup& frame)
+{
+  if (kind == HostRender::Judge && scene.render.k_largest > 0)
+    std::printf("blobcast: the judge renders the exact field, not render.k_largest's approximation "
+                "(--double-reference renders that)\n");
+  RenderedImage img = kind == HostRender::Judge ? render_judge_image(scene, frame) : render_host_reference(frame);
+  img.stats.binning_seconds = frame.binning_seconds;
+  img.stats.tile_entries = frame.bins.node_index.size();
+  return img;
+}
+
 struct SequenceRequest {
   std::string scene_path, particles_path, device;
   std::optional<double> radius, strength;
   std::vector<std::string> outputs;
-  bool reference = false, force = false;
+  HostRender host_render = HostRender::None;
+  bool force = false;
   int repeat = 1;
   std::vector<std::function<void(Scene&)>>* overrides = nullptr;
   FrameRange range;
@@ -245,12 +270,12 @@ int render_sequence(const SequenceRequest& q)
       }
       if (!camera) fail("--frames ", range_text(q.range), ": no frame could be read to frame the camera; the first: ", first_error);
     }
-    if (!q.reference) {
+    if (q.host_render == HostRender::None) {
       runtime = std::make_unique<ClRuntime>(q.device);
       renderer = std::make_unique<DeviceRenderer>(*runtime);
       std::printf("blobcast: device: %s\n", runtime->description().c_str());
     } else {
-      std::printf("blobcast: device: host reference (C++, double precision, 2 threads)\n");
+      std::printf("blobcast: device: %s\n", host_render_description(q.host_render));
     }
   }
   std::fflush(stdout);
@@ -268,11 +293,10 @@ int render_sequence(const SequenceRequest& q)
     for (auto& o : *q.overrides) o(scene);
     validate_scene(scene);
     if (scene.field.mode == BC_MODE_SPH) scene = resolve_sph_volumes(scene, runtime.get());
-    FrameSetup frame = prepare_frame(scene, q.reference ? Binning::Host : q.binning);
+    FrameSetup frame = prepare_frame(scene, q.host_render != HostRender::None ? Binning::Host : q.binning);
     RenderedImage img;
-    if (q.reference) {
-      img = render_host_reference(frame);
-      img.stats.binning_seconds = frame.binning_seconds;
+    if (q.host_render != HostRender::None) {
+      img = render_on_host(q.host_render, scene, frame);
     } else {
       for (int r = 0; r < q.repeat; ++r) {
         RenderedImage next = renderer->render(frame);
@@ -318,7 +342,8 @@ int cmd_render(Args& args)
   std::optional<double> radius;
   std::optional<double> strength;
   std::vector<std::string> outputs;
-  bool reference = false, force = false;
+  HostRender host_render = HostRender::None;
+  bool force = false;
   std::optional<FrameRange> frames;
   std::optional<Shard> shard;
   int repeat = 1;
@@ -376,7 +401,9 @@ int cmd_render(Args& args)
     } else if (a == "--device") {
       device = args.value(a);
     } else if (a == "--reference") {
-      reference = true;
+      host_render = HostRender::Judge;
+    } else if (a == "--double-reference") {
+      host_render = HostRender::Double;
     } else if (a == "--frames") {
       frames = parse_frame_range(args.value(a), a);
     } else if (a == "--shard") {
@@ -419,7 +446,7 @@ int cmd_render(Args& args)
     fail("render: no scene given: give SCENE.json or --particles FILE (see blobcast render --help)");
   if (outputs.empty()) fail("render: no output given: add -o OUT.png or -o OUT.exr");
   if (frames) {
-    SequenceRequest q{scene_path, particles_path, device, radius, strength, outputs, reference, force, repeat,
+    SequenceRequest q{scene_path, particles_path, device, radius, strength, outputs, host_render, force, repeat,
                       &overrides, *frames, shard};
     q.binning = binning;
     return render_sequence(q);
@@ -449,7 +476,7 @@ int cmd_render(Args& args)
   for (auto& o : overrides) o(scene);
   validate_scene(scene);
   std::unique_ptr<ClRuntime> runtime;
-  if (!reference) {
+  if (host_render == HostRender::None) {
     runtime = std::make_unique<ClRuntime>(device);
     std::printf("blobcast: device: %s\n", runtime->description().c_str());
   }
@@ -459,18 +486,16 @@ int cmd_render(Args& args)
     std::printf("blobcast: sph: normalised volumes of %zu particles in %.4f s (%s)\n", scene.nodes.size(), seconds,
                 runtime ? "device" : "host reference");
   }
-  FrameSetup frame = prepare_frame(scene, reference ? Binning::Host : binning);
+  FrameSetup frame = prepare_frame(scene, host_render != HostRender::None ? Binning::Host : binning);
   const RenderParams& p = frame.params;
   std::printf("blobcast: scene %s: %zu nodes, %s/%s, T = %g, %dx%d, tile %d, method %s\n", scene_path.c_str(),
               scene.nodes.size(), kernel_name(p.kernel_family), mode_name(p.field_mode), scene.field.threshold,
               p.width, p.height, p.tile_size, method_name(p.method));
 
   RenderedImage img;
-  if (reference) {
-    std::printf("blobcast: device: host reference (C++, double precision, 2 threads)\n");
-    img = render_host_reference(frame);
-    img.stats.binning_seconds = frame.binning_seconds;
-    img.stats.tile_entries = frame.bins.node_index.size();
+  if (host_render != HostRender::None) {
+    std::printf("blobcast: device: %s\n", host_render_description(host_render));
+    img = render_on_host(host_render, scene, frame);
   } else {
     DeviceRenderer renderer(*runtime);
     for (int r = 0; r < repeat; ++r) {
@@ -494,6 +519,9 @@ int cmd_render(Args& args)
   std::printf("blobcast: %zu hits (%zu by Newton, %zu certified by interval), %zu rays fell back, %zu unresolved%s\n",
               s.hits, s.newton_hits, s.interval_hits, s.fell_back, s.unresolved,
               s.streamed ? (", " + std::to_string(s.streamed) + " rays streamed past the ray cache").c_str() : "");
+  if (s.uncertified)
+    std::printf("blobcast: %zu rays skipped a segment thinner than render.hit_tolerance that the bounds could not "
+                "exclude (flag %u in the EXR's flags channel)\n", s.uncertified, BC_FLAG_UNCERTIFIED);
   for (const std::string& out : outputs) {
     write_image(out, img);
     std::printf("blobcast: wrote %s\n", out.c_str());

@@ -36,13 +36,22 @@ FirstHits judge_first_hits(const Scene& scene, double threshold, const JudgeSett
 // A pixel's verdict from the reference's answers at T(1 - slack), T, T(1 + slack): the
 // "ambiguous pixel" rule, in this one place. A pixel is ambiguous when the hit/miss answer
 // flips within the slack, when the first layer's depth jumps by more than depth_jump within it,
-// or when the reference left it undecided at T.
+// when the reference left it undecided at T, or, for a scene far from its camera, when the
+// answer flips as the camera moves sideways by position_shift (the float resolution of the
+// farthest support's distance from the camera). Where such a shift only moves the depth,
+// depth_spread says by how much a renderer's float depth may differ.
 struct ReferenceHits {
   std::string name;                  // "independent judge" or "double render"
   FirstHits exact, lower, upper;
   double threshold_slack = 1e-4;
+  double position_shift = 0;         // 0: not needed (below 1e-4 median radii)
+  std::vector<double> shift_jump;    // per pixel, the largest depth change under the shifts (inf: hit/miss flips)
   bool ambiguous(size_t pixel, double depth_jump) const;
+  double depth_spread(size_t pixel) const;  // twice the shifts' depth change; 0 without shifts
 };
+
+// 2 ulp of the float distance from the camera to the farthest point of any support.
+double float_position_resolution(const Scene& scene);
 
 // The judge at the three thresholds.
 ReferenceHits independent_reference(const Scene& scene, double threshold_slack = 1e-4,

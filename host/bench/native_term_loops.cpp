@@ -99,7 +99,7 @@ void native_gather(NativeInputs& in, const std::vector<float>& dirs)
       if (n >= static_cast<uint32_t>(in.capacity)) break;
       nb::RayNode rec;
       float h;
-      if (!nb::ray_node_make(&node, dir, &rec, &h)) continue;
+      if (!nb::ray_node_make(&node, dir, 0, &rec, &h)) continue;
       float* o = &in.ray_caches[(r * in.capacity + n++) * 4];
       o[0] = rec.b, o[1] = rec.inv_r2, o[2] = rec.hq, o[3] = rec.s;
     }

@@ -1,6 +1,7 @@
 #include "bench/reference_compare.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 namespace bc {
@@ -96,6 +97,12 @@ ReferenceHits double_render_reference(const Scene& scene, double slack, bool bru
   return ref;
 }
 
+double depth_resolution(float t)
+{
+  float a = std::fabs(t);
+  return 2.0 * (double(std::nextafter(a, HUGE_VALF)) - double(a));
+}
+
 ErrorReport compare_to_reference(const Scene& scene, const RenderedImage& img, const ReferenceHits& ref,
                                  double surface_tolerance, double depth_tolerance)
 {
@@ -115,7 +122,8 @@ ErrorReport compare_to_reference(const Scene& scene, const RenderedImage& img, c
   for (size_t k = 0; k < img.pixels.size(); ++k) {
     const PixelResult& px = img.pixels[k];
     r.unresolved += px.status == BC_STATUS_UNRESOLVED;
-    bool ambiguous = ref.ambiguous(k, depth_tolerance * median);
+    double jump = std::max(depth_tolerance * median, ref.exact.hit[k] ? depth_resolution(float(ref.exact.depth[k])) : 0.0);
+    bool ambiguous = ref.ambiguous(k, jump);
     if (hit(px)) {
       glm::dvec3 d = glm::normalize(glm::dvec3(cpu64::camera_ray(&frame.params, int(k % img.width), int(k / img.width))));
       glm::dvec3 x = double(px.normal_depth.w) * d;
@@ -124,7 +132,10 @@ ErrorReport compare_to_reference(const Scene& scene, const RenderedImage& img, c
       probe.evaluate(x, g, grad, local);
       double len = glm::length(grad);
       double dist = len > 0 ? std::fabs(g) / len : (g == 0 ? 0 : HUGE_VAL);
-      if (!ambiguous && dist > surface_tolerance * local) {
+      // Z is a float: within 2 ulp of t is as exact as the image can say.
+      double allowed = std::max(surface_tolerance * local, depth_resolution(px.normal_depth.w));
+      r.surface_excess_max = std::max(r.surface_excess_max, dist / allowed);
+      if (!ambiguous && dist > allowed) {
         ++r.off_surface;
         note_wrong(k, "off surface", dist / local);
       }
@@ -142,7 +153,9 @@ ErrorReport compare_to_reference(const Scene& scene, const RenderedImage& img, c
     if (hit(px) != ref_hit) {
       ++r.wrong_hit_miss;
       note_wrong(k, hit(px) ? "hit where the reference misses" : "miss where the reference hits", 0);
-    } else if (hit(px) && px.normal_depth.w > ref.exact.depth[k] + depth_tolerance * median) {
+    } else if (hit(px) && px.normal_depth.w > ref.exact.depth[k] + std::max({depth_tolerance * median,
+                                                                               depth_resolution(px.normal_depth.w),
+                                                                               ref.depth_spread(k)})) {
       ++r.later_layer;
       note_wrong(k, "later layer", 0);
     }
@@ -155,6 +168,47 @@ ErrorReport compare_to_reference(const Scene& scene, const RenderedImage& img, c
   r.normal_p99_deg = percentile(normal, 0.99);
   r.normal_p50_deg = percentile(normal, 0.5);
   return r;
+}
+
+}  // namespace bc
+
+namespace bc {
+
+RenderedImage render_judge_image(const Scene& scene, const FrameSetup& frame)
+{
+  auto t0 = std::chrono::steady_clock::now();
+  FirstHits h = judge_first_hits(scene, scene.field.threshold);
+  const RenderParams& p = frame.params;
+  FieldProbe probe(frame);
+  std::vector<uint32_t> every(frame.nodes64.size());
+  for (size_t i = 0; i < every.size(); ++i) every[i] = static_cast<uint32_t>(i);
+  RenderedImage img;
+  img.width = p.width;
+  img.height = p.height;
+  img.pixels.resize(h.hit.size());
+  for (size_t k = 0; k < h.hit.size(); ++k) {
+    int i = static_cast<int>(k % p.width), j = static_cast<int>(k / p.width);
+    cpu64::vec3r dir = glm::normalize(cpu64::camera_ray(&p, i, j));
+    cpu64::RayResult r = cpu64::ray_result_miss();
+    cpu64::vec3r base(p.base_color.x, p.base_color.y, p.base_color.z);
+    if (h.undecided[k]) r.status = BC_STATUS_UNRESOLVED;
+    if (h.hit[k]) {
+      r.status = BC_STATUS_INTERVAL;  // isolated by the judge's interval enclosures
+      r.t = h.depth[k];
+      double g, local;
+      glm::dvec3 grad;
+      probe.evaluate(r.t * dir, g, grad, local);
+      double len = glm::length(grad);
+      r.normal = len > 0 ? -grad / len : -dir;
+      if (!frame.node_colors.empty())
+        base = cpu64::node_color_at(&p, frame.nodes64.data(), frame.node_colors.data(), every.data(),
+                                    static_cast<uint32_t>(every.size()), r.t * dir, base);
+    }
+    img.pixels[k] = pixel_result(r, cpu64::shade_surface(&p, r, dir, base));
+  }
+  img.stats = summarize(img.pixels);
+  img.stats.kernel_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return img;
 }
 
 }  // namespace bc

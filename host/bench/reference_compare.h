@@ -38,6 +38,7 @@ struct ErrorReport {
   size_t ambiguous = 0;       // skipped: ReferenceHits::ambiguous (the reference flips within the slack)
   size_t unresolved = 0;
   double geometric_p50 = 0, geometric_p99 = 0, geometric_max = 0;  // |F - T| / |grad F| per median radius
+  double surface_excess_max = 0;  // the largest hit-point distance from F = T over the allowed one
   double normal_p50_deg = 0, normal_p99_deg = 0, normal_max_deg = 0;
   // The first wrong pixel (row-major), for messages: its index, the rendered and reference t
   // (0 for a miss), and the hit point's distance from F = T in local radii.
@@ -46,8 +47,16 @@ struct ErrorReport {
   std::string first_wrong_kind;
 };
 
+// 2 ulp of a float depth t: the finest difference the image's Z can state.
+double depth_resolution(float t);
+
+// The judge's picture (render --reference): its first hits at T, normals from F's gradient in
+// double over every node, shaded as the device shades; status 2 on a hit, 3 where undecided.
+RenderedImage render_judge_image(const Scene& scene, const FrameSetup& frame);
+
 // surface_tolerance: hit points farther than this (relative to the local node radius) from
-// F = T are off the surface; depth_tolerance (relative to the median radius) separates layers.
+// F = T are off the surface; depth_tolerance (relative to the median radius) separates layers;
+// each at least depth_resolution(t), where the float Z cannot say more.
 ErrorReport compare_to_reference(const Scene& scene, const RenderedImage& image, const ReferenceHits& ref,
                                  double surface_tolerance = 1e-3, double depth_tolerance = 1e-3);
 

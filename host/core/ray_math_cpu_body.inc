@@ -2,6 +2,7 @@
 using std::exp;
 using std::floor;
 using std::fabs;
+using std::fma;
 using std::pow;
 using std::sqrt;
 inline vec3r make_vec3r(real x, real y, real z) { return vec3r(x, y, z); }

@@ -37,6 +37,7 @@ RenderStats summarize(const std::vector<PixelResult>& pixels)
     s.unresolved += p.status == BC_STATUS_UNRESOLVED;
     s.fell_back += (p.flags & BC_FLAG_FELL_BACK) != 0;
     s.streamed += (p.flags & BC_FLAG_STREAMED) != 0;
+    s.uncertified += (p.flags & BC_FLAG_UNCERTIFIED) != 0;
     evals += p.field_evaluations;
     iters += p.newton_iterations;
   }

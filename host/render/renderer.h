@@ -17,6 +17,7 @@ struct RenderStats {
   double build_seconds = 0;
   size_t rays = 0, hits = 0, newton_hits = 0, interval_hits = 0, unresolved = 0;
   size_t fell_back = 0, streamed = 0;
+  size_t uncertified = 0;  // rays that skipped a segment at hit_tolerance the bounds could not exclude
   double mean_evaluations = 0, mean_iterations = 0;
   size_t tile_entries = 0;
   uint32_t longest_list = 0;
