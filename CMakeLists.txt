@@ -34,6 +34,8 @@ endif()
 find_package(OpenCL REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(PNG REQUIRED)
+find_package(OpenEXR 3 CONFIG REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(PkgConfig REQUIRED)
 # OpenImageIO's CMake config on Debian 12 points at a missing /usr/include/opencv4.
@@ -53,8 +55,16 @@ add_custom_command(
   COMMENT "Embedding OpenCL kernel sources"
   VERBATIM)
 
-add_library(blobcast_core STATIC
+# Lean start (README, "Start-up and output speed"): the `blobcast` executable links only what
+# render, devices and sim use (OpenCL, libpng, OpenEXR, zlib). fit (Ceres), view (GLFW + OpenGL),
+# bench and any image format besides PNG and EXR (OpenImageIO) are MODULE libraries next to it,
+# loaded on demand (host/core/module_loader.h). The executable holds every object of the core and
+# sim layers and exports their symbols (ENABLE_EXPORTS); the command modules resolve against it, so
+# one process has one copy of the core's state. The *_objects libraries are those layers' objects;
+# the static libraries below bundle them for the test executables, which link everything.
+add_library(blobcast_core_objects OBJECT
   host/core/shared_types_check.cpp
+  host/core/module_loader.cpp
   host/scene/scene.cpp
   host/cl/cl_runtime.cpp
   host/render/frame_setup.cpp
@@ -68,26 +78,37 @@ add_library(blobcast_core STATIC
   host/render/ambient_render.cpp
   host/render/frame_sequence.cpp
   host/io/image_output.cpp
+  host/io/png_file.cpp
+  host/io/exr_file.cpp
   host/io/atomic_file.cpp
   host/scene/scene_writer.cpp
   host/io/ply_file.cpp
   host/io/particle_reader.cpp
   host/scene/camera_framing.cpp
+  ${EMBEDDED})
+target_include_directories(blobcast_core_objects PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/cl_kernels ${GLM_INCLUDE_DIR})
+target_compile_definitions(blobcast_core_objects PUBLIC CL_TARGET_OPENCL_VERSION=120)
+target_link_libraries(blobcast_core_objects PUBLIC OpenCL::OpenCL nlohmann_json::nlohmann_json ZLIB::ZLIB PNG::PNG
+                                                   OpenEXR::OpenEXR ${CMAKE_DL_LIBS})
+add_library(blobcast_core STATIC)
+target_link_libraries(blobcast_core PUBLIC blobcast_core_objects)
+
+# Benchmarks and their yardsticks (blobcast bench; the tests use them too). OpenImageIO: plots, POV-Ray's PNGs.
+add_library(blobcast_bench_objects OBJECT
   host/bench/stress_corpus.cpp
   host/bench/reference_compare.cpp
   host/bench/independent_judge.cpp
   host/bench/tradeoff.cpp
   host/bench/scale_bench.cpp host/bench/povray_peer.cpp
-  host/bench/throughput_bench.cpp host/bench/native_term_loops.cpp
-  ${EMBEDDED})
+  host/bench/throughput_bench.cpp host/bench/native_term_loops.cpp)
 # The native yardstick of `bench throughput`: built for this machine, as the issue's native loop.
 set_source_files_properties(host/bench/native_term_loops.cpp PROPERTIES COMPILE_OPTIONS "-O3;-march=native")
-target_include_directories(blobcast_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/cl_kernels ${GLM_INCLUDE_DIR})
-target_compile_definitions(blobcast_core PUBLIC CL_TARGET_OPENCL_VERSION=120)
-target_link_libraries(blobcast_core PUBLIC OpenCL::OpenCL nlohmann_json::nlohmann_json PkgConfig::OIIO ZLIB::ZLIB)
+target_link_libraries(blobcast_bench_objects PUBLIC blobcast_core_objects PkgConfig::OIIO)
+add_library(blobcast_bench STATIC)
+target_link_libraries(blobcast_bench PUBLIC blobcast_bench_objects blobcast_core)
 
 # blobcast fit: node fitting to triangle meshes with Ceres (docs/fitting.md).
-add_library(blobcast_fit STATIC
+add_library(blobcast_fit_objects OBJECT
   host/fit/triangle_mesh.cpp
   host/fit/mesh_bvh.cpp
   host/fit/sphere_grid.cpp
@@ -100,20 +121,24 @@ add_library(blobcast_fit STATIC
   host/fit/fit_scene.cpp
   host/fit/mesh_preview.cpp
   host/fit/fit_pipeline.cpp)
-target_link_libraries(blobcast_fit PUBLIC blobcast_core Ceres::ceres)
+target_link_libraries(blobcast_fit_objects PUBLIC blobcast_core_objects Ceres::ceres)
+add_library(blobcast_fit STATIC)
+target_link_libraries(blobcast_fit PUBLIC blobcast_fit_objects blobcast_core)
 
 # Simulations that feed the renderer on the device (docs/simulation.md): the SPH tank, the blend demo.
-add_library(blobcast_sim STATIC
+add_library(blobcast_sim_objects OBJECT
   host/sim/sph_tank.cpp
   host/sim/blend_demo.cpp
   host/sim/particle_frame.cpp)
-target_link_libraries(blobcast_sim PUBLIC blobcast_core)
+target_link_libraries(blobcast_sim_objects PUBLIC blobcast_core_objects)
+add_library(blobcast_sim STATIC)
+target_link_libraries(blobcast_sim PUBLIC blobcast_sim_objects blobcast_core)
 
 # blobcast view: the interactive window (GLFW + OpenGL; docs/viewer.md). The camera, input and
 # event-script parts use no OpenGL, so their unit tests need no display.
 find_package(glfw3 3.3 REQUIRED)
 find_package(OpenGL REQUIRED)
-add_library(blobcast_view STATIC
+add_library(blobcast_view_objects OBJECT
   host/view/camera_control.cpp
   host/view/view_controller.cpp
   host/view/event_script.cpp
@@ -122,11 +147,37 @@ add_library(blobcast_view STATIC
   host/view/display_path.cpp
   host/view/view_window.cpp
   host/view/view_simulations.cpp)
-target_link_libraries(blobcast_view PUBLIC blobcast_core blobcast_sim glfw OpenGL::GL)
+target_link_libraries(blobcast_view_objects PUBLIC blobcast_core_objects blobcast_sim_objects glfw OpenGL::GL)
+add_library(blobcast_view STATIC)
+target_link_libraries(blobcast_view PUBLIC blobcast_view_objects blobcast_core blobcast_sim)
+# The modules' objects are linked into shared objects.
+set_target_properties(blobcast_bench_objects blobcast_fit_objects blobcast_view_objects PROPERTIES
+                      POSITION_INDEPENDENT_CODE ON)
 
-add_executable(blobcast tools/blobcast_main.cpp tools/bench_command.cpp tools/fit/fit_command.cpp
-  tools/view_command.cpp tools/sim_command.cpp)
-target_link_libraries(blobcast PRIVATE blobcast_core blobcast_fit blobcast_view blobcast_sim)
+add_executable(blobcast tools/blobcast_main.cpp tools/sim_command.cpp)
+target_link_libraries(blobcast PRIVATE blobcast_core_objects blobcast_sim_objects)
+set_target_properties(blobcast PROPERTIES ENABLE_EXPORTS ON)
+
+# The on-demand modules, next to the executable (bin/); core/module_loader.h also looks in ../lib/blobcast.
+# Command modules: their core and sim symbols come from the executable at load time.
+add_library(blobcast_fit_module MODULE tools/fit/fit_command.cpp tools/fit/fit_module.cpp)
+target_link_libraries(blobcast_fit_module PRIVATE blobcast_fit_objects)
+set_target_properties(blobcast_fit_module PROPERTIES OUTPUT_NAME blobcast-fit)
+add_library(blobcast_view_module MODULE tools/view_command.cpp tools/view_module.cpp)
+target_link_libraries(blobcast_view_module PRIVATE blobcast_view_objects)
+set_target_properties(blobcast_view_module PROPERTIES OUTPUT_NAME blobcast-view)
+add_library(blobcast_bench_module MODULE tools/bench_command.cpp tools/bench_module.cpp)
+target_link_libraries(blobcast_bench_module PRIVATE blobcast_bench_objects)
+set_target_properties(blobcast_bench_module PROPERTIES OUTPUT_NAME blobcast-bench)
+# Every other image format: OpenImageIO alone, none of blobcast's code (any executable can load it).
+add_library(blobcast_oiio_module MODULE host/io/oiio_image_module.cpp)
+target_include_directories(blobcast_oiio_module PRIVATE ${CMAKE_SOURCE_DIR}/host)
+target_link_libraries(blobcast_oiio_module PRIVATE PkgConfig::OIIO)
+set_target_properties(blobcast_oiio_module PROPERTIES OUTPUT_NAME blobcast-oiio)
+set(BLOBCAST_MODULES blobcast_fit_module blobcast_view_module blobcast_bench_module blobcast_oiio_module)
+set_target_properties(${BLOBCAST_MODULES} PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# Building blobcast builds what it loads.
+add_dependencies(blobcast ${BLOBCAST_MODULES})
 
 include(CTest)
 if(BUILD_TESTING)

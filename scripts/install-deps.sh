@@ -6,6 +6,8 @@ packages=(
   build-essential cmake pkg-config
   pocl-opencl-icd ocl-icd-opencl-dev opencl-headers clinfo
   libopenimageio-dev openimageio-tools
+  # the writers of the default outputs, linked directly (OpenImageIO only on demand: a fast start)
+  libpng-dev libopenexr-dev
   libglfw3-dev libglm-dev libgl-dev xvfb xauth
   # blobcast view: GLFW's native header (GLX interop) needs Xrandr's; Mesa's llvmpipe under Xvfb
   libxrandr-dev libgl1-mesa-dri

@@ -18,9 +18,11 @@ add_executable(blobcast_tests
   masked_profile_test.cpp
   device_binning_test.cpp
   render_outputs_test.cpp
+  image_files_test.cpp
+  lean_start_test.cpp
   node_color_test.cpp
   ambient_field_test.cpp)
-target_link_libraries(blobcast_tests PRIVATE blobcast_core blobcast_test_main)
+target_link_libraries(blobcast_tests PRIVATE blobcast_bench blobcast_test_main)
 target_compile_definitions(blobcast_tests PRIVATE
   BLOBCAST_BINARY="$<TARGET_FILE:blobcast>"
   BLOBCAST_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
@@ -84,7 +86,8 @@ add_executable(blobcast_view_tests
   camera_control_test.cpp
   view_test.cpp)
 target_include_directories(blobcast_view_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(blobcast_view_tests PRIVATE blobcast_view blobcast_test_main)
+# The screenshots are read back with OpenImageIO, a reader independent of the writer.
+target_link_libraries(blobcast_view_tests PRIVATE blobcast_view blobcast_test_main PkgConfig::OIIO)
 target_compile_definitions(blobcast_view_tests PRIVATE
   BLOBCAST_BINARY="$<TARGET_FILE:blobcast>"
   BLOBCAST_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

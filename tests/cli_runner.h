@@ -17,15 +17,20 @@ struct CliRun {
   std::string output;
 };
 
-// `env`: words placed before the command (VAR=value ..., or `env -u VAR`).
-inline CliRun run_blobcast_logged(const std::string& args, const std::filesystem::path& log, const std::string& env = "")
+// Any shell command, its stdout and stderr together in `log`.
+inline CliRun run_logged(const std::string& command, const std::filesystem::path& log)
 {
-  std::string cmd = env + " " + BLOBCAST_BINARY + " " + args + " > " + log.string() + " 2>&1";
-  int status = std::system(cmd.c_str());
+  int status = std::system((command + " > " + log.string() + " 2>&1").c_str());
   std::ifstream in(log, std::ios::binary);
   std::stringstream s;
   s << in.rdbuf();
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
+}
+
+// `env`: words placed before the command (VAR=value ..., or `env -u VAR`).
+inline CliRun run_blobcast_logged(const std::string& args, const std::filesystem::path& log, const std::string& env = "")
+{
+  return run_logged(env + " " + BLOBCAST_BINARY + " " + args, log);
 }
 
 // A log path in `dir` named after the running test (parameterised names keep no slashes).

@@ -18,8 +18,8 @@
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
-#include "bench_command.h"
 #include "cl/cl_runtime.h"
+#include "core/module_loader.h"
 #include "io/image_output.h"
 #include "io/particle_reader.h"
 #include "render/frame_sequence.h"
@@ -28,8 +28,6 @@
 #include "render/renderer.h"
 #include "render/sph_volumes.h"
 #include "scene/scene.h"
-#include "fit/fit_command.h"
-#include "view_command.h"
 #include "sim_command.h"
 
 namespace {
@@ -51,7 +49,10 @@ const char* kRenderUsage =
     "usage: blobcast render SCENE.json -o OUT.png|OUT.exr [-o ...] [options]\n"
     "       blobcast render --particles FILE [--radius R] [--strength S] -o OUT.png [options]\n"
     "  -o PATH                 output; .png: shaded 8-bit image; .exr: R G B A Z N.X N.Y N.Z\n"
-    "                          iterations status evaluations (float). Repeat for several.\n"
+    "                          iterations status evaluations (float); another extension OpenImageIO\n"
+    "                          writes (.tif .jpg .hdr ...): the shaded image. Repeat for several.\n"
+    "  --exr-compression C     none rle zips zip piz pxr24 b44 b44a dwaa dwab (default rle: fast;\n"
+    "                          zips / zip / piz: 1/3 smaller, 5x slower; pxr24 dwaa dwab are lossy)\n"
     "  --width N, --height N   image size (overrides camera.width/height)\n"
     "  --kernel K, --mode M    field.kernel (poly6 blob wyvill cubic blinn), field.mode (sum ratio sph)\n"
     "  --threshold T           field.threshold\n"
@@ -142,6 +143,7 @@ struct SequenceRequest {
   FrameRange range;
   std::optional<Shard> shard;
   Binning binning = Binning::Device;
+  ImageWriteOptions image_options;
 };
 
 int render_sequence(const SequenceRequest& q)
@@ -169,9 +171,7 @@ int render_sequence(const SequenceRequest& q)
   }
   for (const std::string& o : q.outputs) {
     check_frame_pattern(o, "-o");
-    std::string ext = fs::path(o).extension().string();
-    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    if (ext != ".png" && ext != ".exr") fail(o, ": unsupported output format '", ext, "' (use .png or .exr)");
+    check_image_format(o);  // the frame number is in the name, not the extension
   }
   Shard shard = q.shard ? *q.shard : shard_from_slurm().value_or(Shard{});
   std::vector<int> all = range_frames(q.range);
@@ -219,10 +219,7 @@ int render_sequence(const SequenceRequest& q)
     // Fail early, not once per frame, on a missing output folder.
     for (const FrameJob& j : jobs) {
       if (!q.force && frame_complete(j)) continue;
-      for (const std::string& o : j.outputs) {
-        fs::path dir = fs::path(o).parent_path();
-        if (!dir.empty() && !fs::is_directory(dir)) fail(o, ": output folder '", dir.string(), "' does not exist");
-      }
+      for (const std::string& o : j.outputs) check_image_output(o);
       break;
     }
     if (!scene_has_camera) {
@@ -286,7 +283,7 @@ int render_sequence(const SequenceRequest& q)
     const RenderStats& s = img.stats;
     std::string wrote;
     for (const std::string& out : job.outputs) {
-      write_image(out, img);
+      write_image(out, img, q.image_options);
       wrote += (wrote.empty() ? "" : ", ") + out;
     }
     std::printf("blobcast: frame %d: %zu nodes from %s, %dx%d, render %.4f s, %zu hits, %zu unresolved; wrote %s\n",
@@ -323,6 +320,7 @@ int cmd_render(Args& args)
   std::optional<Shard> shard;
   int repeat = 1;
   Binning binning = Binning::Device;  // --binning
+  ImageWriteOptions image_options;
   std::vector<std::function<void(Scene&)>> overrides;
   while (!args.done()) {
     std::string a = args.next();
@@ -331,6 +329,8 @@ int cmd_render(Args& args)
       return 0;
     } else if (a == "-o" || a == "--output") {
       outputs.push_back(args.value(a));
+    } else if (a == "--exr-compression") {
+      image_options.exr_compression = parse_exr_compression(args.value(a), a);
     } else if (a == "--width") {
       int v = args.integer(a);
       overrides.push_back([v](Scene& s) { s.camera.width = v; });
@@ -420,14 +420,15 @@ int cmd_render(Args& args)
   if (outputs.empty()) fail("render: no output given: add -o OUT.png or -o OUT.exr");
   if (frames) {
     SequenceRequest q{scene_path, particles_path, device, radius, strength, outputs, reference, force, repeat,
-                      &overrides, *frames, shard};
-    q.binning = binning;
+                      &overrides, *frames, shard, binning, image_options};
     return render_sequence(q);
   }
   if (shard) fail("render: --shard needs --frames (a sequence to divide)");
   if (force) fail("render: --force needs --frames (a single render always writes its outputs)");
   if (has_frame_pattern(particles_path) && !std::filesystem::exists(particles_path))
     fail("--particles: '", particles_path, "' has a frame number pattern: give --frames FIRST-LAST to render a sequence");
+
+  for (const std::string& out : outputs) check_image_output(out);  // before the render, not after
 
   Scene scene;
   if (!particles_path.empty()) {
@@ -495,11 +496,19 @@ int cmd_render(Args& args)
               s.hits, s.newton_hits, s.interval_hits, s.fell_back, s.unresolved,
               s.streamed ? (", " + std::to_string(s.streamed) + " rays streamed past the ray cache").c_str() : "");
   for (const std::string& out : outputs) {
-    write_image(out, img);
+    write_image(out, img, image_options);
     std::printf("blobcast: wrote %s\n", out.c_str());
   }
   if (s.unresolved) std::fprintf(stderr, "blobcast: warning: %zu pixels unresolved (status 3 in the EXR)\n", s.unresolved);
   return 0;
+}
+
+// fit (Ceres), view (GLFW + OpenGL) and bench (OpenImageIO) live in modules loaded on demand
+// (core/module_loader.h): the other commands never load their libraries.
+int run_module_command(const char* module_file, int argc, char** argv)
+{
+  auto* entry = module_function<CommandEntry>(module_file, kCommandEntrySymbol, std::string("blobcast ") + argv[1]);
+  return entry(argc, argv);
 }
 
 }  // namespace
@@ -515,9 +524,9 @@ int main(int argc, char** argv)
     Args args(argc, argv, 2);
     if (cmd == "render") return cmd_render(args);
     if (cmd == "devices") return cmd_devices();
-    if (cmd == "bench") return run_bench_command(argc, argv, 2);
-    if (cmd == "fit") return run_fit_command(std::vector<std::string>(argv + 2, argv + argc));
-    if (cmd == "view") return run_view_command(std::vector<std::string>(argv + 2, argv + argc));
+    if (cmd == "bench") return run_module_command("blobcast-bench.so", argc, argv);
+    if (cmd == "fit") return run_module_command("blobcast-fit.so", argc, argv);
+    if (cmd == "view") return run_module_command("blobcast-view.so", argc, argv);
     if (cmd == "sim") return run_sim_command(std::vector<std::string>(argv + 2, argv + argc));
     if (cmd == "help" || cmd == "--help" || cmd == "-h") {
       std::fputs(kUsage, stdout);

@@ -1,17 +1,28 @@
 #pragma once
-// Writes rendered frames through OpenImageIO, atomically (a temporary file in the same
-// folder, then rename), so a failed write never leaves a partial image behind.
+// Writes rendered frames, atomically (a temporary file in the same folder, then rename), so a
+// failed write never leaves a partial image behind. PNG and EXR go through libpng and OpenEXR
+// directly; any other format through OpenImageIO, loaded only then (io/oiio_image_module.h).
 #include <string>
 
+#include "io/exr_file.h"
 #include "render/renderer.h"
 
 namespace bc {
 
-// By extension: .png writes the shaded 8-bit sRGB image; .exr writes float channels
-// R G B A Z N.X N.Y N.Z iterations status evaluations.
-void write_image(const std::string& path, const RenderedImage& image);
+struct ImageWriteOptions {
+  ExrCompression exr_compression = kDefaultExrCompression;
+};
 
-// Reads an EXR written by write_image back into pixel results (tests, comparisons).
-RenderedImage read_exr(const std::string& path);
+// By extension: .png writes the shaded 8-bit sRGB image; .exr writes float channels
+// R G B A Z N.X N.Y N.Z iterations status evaluations (io/exr_file.h); any other extension that
+// OpenImageIO writes (.tif .jpg .bmp .hdr ...) the shaded image: 8-bit sRGB, linear float for
+// float-only formats (.hdr .pfm), with alpha (1 on hits) where the format has it.
+void write_image(const std::string& path, const RenderedImage& image, const ImageWriteOptions& options = {});
+
+// Before a render: path's extension has a writer (other than .png and .exr this loads
+// OpenImageIO). Fails naming path and the cause.
+void check_image_format(const std::string& path);
+// The same, and path's folder exists.
+void check_image_output(const std::string& path);
 
 }  // namespace bc

@@ -1,0 +1,32 @@
+#pragma once
+// The render's EXR (every AOV as a float channel) through OpenEXR directly, written on all cores.
+#include <string>
+
+#include "render/renderer.h"
+
+namespace bc {
+
+// OpenEXR's compressions. Lossless: none rle zips zip piz, and b44 / b44a (they compress only half
+// channels: ours stay raw). Lossy: pxr24 rounds floats to 24 bits; dwaa / dwab quantise R G B.
+enum class ExrCompression { None, Rle, Zips, Zip, Piz, Pxr24, B44, B44a, Dwaa, Dwab };
+
+// The default, rle: measured on a 512^2 render's AOVs (README, "Start-up and output speed"), the
+// only lossless compression within the 20 ms budget: half of the raw size at 1/5 of zips' CPU
+// time (OpenEXR 3.1's zlib: ~100 MB/s a core), zip / piz are slower still for files 1/3 smaller.
+constexpr ExrCompression kDefaultExrCompression = ExrCompression::Rle;
+
+// "zip" -> ExrCompression::Zip; an unknown name fails naming `where` and the names.
+ExrCompression parse_exr_compression(const std::string& name, const std::string& where);
+const char* exr_compression_name(ExrCompression c);
+// Every name, space-separated (for help texts and messages).
+const char* exr_compression_names();
+
+// The channels, in this order: R G B A Z N.X N.Y N.Z iterations status evaluations (float).
+// A and Z are 0 on misses. Written to path as it is (callers go through a temporary).
+void write_aov_exr(const std::string& path, const RenderedImage& image, ExrCompression compression);
+
+// Reads an EXR written by write_aov_exr back into pixel results (tests, comparisons); every
+// channel is looked up by name. Fails naming the file and the missing channel or the cause.
+RenderedImage read_exr(const std::string& path);
+
+}  // namespace bc

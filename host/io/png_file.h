@@ -1,0 +1,26 @@
+#pragma once
+// 8-bit RGBA PNGs through libpng directly (no OpenImageIO: blobcast's start stays fast).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace bc {
+
+// zlib level 1 and the Sub row filter: measured fastest for rendered frames (README, "Start-up and
+// output speed"); files are a little larger than at level 6.
+constexpr int kPngZlibLevel = 1;
+
+// Writes width x height RGBA rows (row 0 the top) to path as it is (not atomically: callers
+// write through a temporary, io/atomic_file.h). Fails naming path and libpng's message.
+void write_png_rgba8(const std::string& path, int width, int height, const uint8_t* rgba,
+                     int zlib_level = kPngZlibLevel);
+
+struct PngImage {
+  int width = 0, height = 0;
+  std::vector<uint8_t> rgba;  // expanded to 8-bit RGBA whatever the file holds
+};
+
+// Reads any PNG as 8-bit RGBA (tests, comparisons). Fails naming path and the cause.
+PngImage read_png_rgba8(const std::string& path);
+
+}  // namespace bc

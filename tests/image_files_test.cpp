@@ -1,0 +1,309 @@
+// The image writers: PNG through libpng and EXR through OpenEXR directly (io/png_file.h,
+// io/exr_file.h), every other format through the on-demand OpenImageIO module, read back with
+// independent readers (OpenEXR's header, OpenImageIO). The compression table at the end prints
+// write times and sizes (figures, not assertions: the machine may be loaded).
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputFile.h>
+#include <OpenImageIO/imageio.h>
+
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <fstream>
+#include <functional>
+#include <cstdio>
+#include <filesystem>
+
+#include "cli_runner.h"
+#include "io/image_output.h"
+#include "io/png_file.h"
+#include "scene/scene.h"
+#include "test_support.h"
+
+namespace bc::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path temp_dir(const std::string& name)
+{
+  fs::path d = fs::path(BLOBCAST_TEST_OUTPUT_DIR) / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// Every channel distinct per pixel and per channel, misses among them (A and Z then 0).
+RenderedImage synthetic_image(int w, int h)
+{
+  RenderedImage img;
+  img.width = w;
+  img.height = h;
+  img.pixels.resize(size_t(w) * h);
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i) {
+      PixelResult& p = img.pixels[size_t(j) * w + i];
+      p = PixelResult{};
+      float u = (i + 0.25f) / w, v = (j + 0.5f) / h;
+      p.rgba = {u, v, 0.5f * (u + v), 1.0f};
+      p.normal_depth = {u - 0.5f, v - 0.5f, 0.7f, 3.0f + u + 2 * v};
+      p.status = (i + j) % 5 == 0 ? BC_STATUS_MISS : ((i + j) % 7 == 0 ? BC_STATUS_INTERVAL : BC_STATUS_NEWTON);
+      p.newton_iterations = uint32_t(i % 9);
+      p.field_evaluations = uint32_t(i * 3 + j);
+    }
+  return img;
+}
+
+// The fields the EXR holds, as read_exr returns them.
+void expect_same_aovs(const RenderedImage& written, const RenderedImage& read, const std::string& what)
+{
+  ASSERT_EQ(read.width, written.width) << what;
+  ASSERT_EQ(read.height, written.height) << what;
+  size_t wrong = 0;
+  for (size_t k = 0; k < written.pixels.size(); ++k) {
+    const PixelResult &a = written.pixels[k], &b = read.pixels[k];
+    bool hit = is_hit(a);
+    bool same = a.rgba.x == b.rgba.x && a.rgba.y == b.rgba.y && a.rgba.z == b.rgba.z &&
+                b.rgba.w == (hit ? 1.0f : 0.0f) && b.normal_depth.w == (hit ? a.normal_depth.w : 0.0f) &&
+                a.normal_depth.x == b.normal_depth.x && a.normal_depth.y == b.normal_depth.y &&
+                a.normal_depth.z == b.normal_depth.z && a.status == b.status &&
+                a.newton_iterations == b.newton_iterations && a.field_evaluations == b.field_evaluations;
+    if (!same && wrong++ == 0) ADD_FAILURE() << what << ": pixel " << k << " differs";
+  }
+  EXPECT_EQ(wrong, 0u) << what;
+}
+
+TEST(ImageFiles, PngHoldsTheShadedBytesOpaque)
+{
+  fs::path d = temp_dir("image_files_png");
+  RenderedImage img = synthetic_image(37, 23);
+  write_image((d / "x.png").string(), img);
+  PngImage png = read_png_rgba8((d / "x.png").string());
+  ASSERT_EQ(png.width, 37);
+  ASSERT_EQ(png.height, 23);
+  EXPECT_EQ(png.rgba, rgba8_of(img));
+  size_t opaque = 0;
+  for (size_t k = 3; k < png.rgba.size(); k += 4) opaque += png.rgba[k] == 255;
+  EXPECT_EQ(opaque, img.pixels.size()) << "the PNG shows the background: every pixel opaque";
+  // An independent reader agrees.
+  auto in = OIIO::ImageInput::open((d / "x.png").string());
+  ASSERT_TRUE(in) << OIIO::geterror();
+  ASSERT_EQ(in->spec().nchannels, 4);
+  std::vector<uint8_t> bytes(png.rgba.size());
+  ASSERT_TRUE(in->read_image(0, 0, 0, 4, OIIO::TypeDesc::UINT8, bytes.data())) << in->geterror();
+  EXPECT_EQ(bytes, png.rgba);
+}
+
+TEST(ImageFiles, ExrKeepsEveryChannelUnderEveryLosslessCompression)
+{
+  fs::path d = temp_dir("image_files_exr");
+  RenderedImage img = synthetic_image(41, 29);
+  const std::vector<std::string> expected_names = {"A",   "B",   "G",          "N.X",    "N.Y",        "N.Z",
+                                                   "R",   "Z",   "evaluations", "iterations", "status"};
+  for (const char* name : {"none", "rle", "zips", "zip", "piz", "b44", "b44a"}) {
+    ExrCompression c = parse_exr_compression(name, "test");
+    EXPECT_STREQ(exr_compression_name(c), name);
+    std::string path = (d / (std::string(name) + ".exr")).string();
+    ImageWriteOptions options;
+    options.exr_compression = c;
+    write_image(path, img, options);
+    expect_same_aovs(img, read_exr(path), name);
+    // The layout as OpenEXR itself sees it: these names, all 32-bit float, nothing else.
+    Imf::InputFile file(path.c_str());
+    std::vector<std::string> names;
+    for (auto it = file.header().channels().begin(); it != file.header().channels().end(); ++it) {
+      names.push_back(it.name());
+      EXPECT_EQ(it.channel().type, Imf::FLOAT) << name << " " << it.name();
+    }
+    EXPECT_EQ(names, expected_names) << name;
+  }
+  // The lossy ones: pxr24 rounds each float to 24 bits, dwaa / dwab quantise the colour. Close,
+  // and the counts and statuses exact.
+  for (const char* name : {"pxr24", "dwaa", "dwab"}) {
+    ImageWriteOptions lossy;
+    lossy.exr_compression = parse_exr_compression(name, "test");
+    std::string path = (d / (std::string(name) + ".exr")).string();
+    write_image(path, img, lossy);
+    RenderedImage r = read_exr(path);
+    ASSERT_EQ(r.pixels.size(), img.pixels.size()) << name;
+    size_t wrong = 0;
+    for (size_t k = 0; k < img.pixels.size(); ++k) {
+      const PixelResult &a = img.pixels[k], &b = r.pixels[k];
+      bool close = std::abs(a.rgba.x - b.rgba.x) < 0.02f && std::abs(a.rgba.z - b.rgba.z) < 0.02f &&
+                   std::abs((is_hit(a) ? a.normal_depth.w : 0.0f) - b.normal_depth.w) < 1e-3f &&
+                   a.status == b.status && a.field_evaluations == b.field_evaluations;
+      wrong += !close;
+    }
+    EXPECT_EQ(wrong, 0u) << name;
+  }
+}
+
+TEST(ImageFiles, UnknownCompressionNamesTheChoices)
+{
+  try {
+    parse_exr_compression("lzma", "--exr-compression");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    std::string m = e.what();
+    EXPECT_NE(m.find("--exr-compression: 'lzma' is not an EXR compression"), std::string::npos) << m;
+    EXPECT_NE(m.find("zips"), std::string::npos) << m;
+  }
+}
+
+TEST(ImageFiles, ReadExrNamesAMissingChannel)
+{
+  fs::path d = temp_dir("image_files_bad_exr");
+  // An EXR of OpenImageIO's making with only R G B.
+  std::string path = (d / "rgb.exr").string();
+  std::vector<float> rgb(4 * 3 * 3, 0.5f);
+  auto out = OIIO::ImageOutput::create(path);
+  ASSERT_TRUE(out);
+  OIIO::ImageSpec spec(4, 3, 3, OIIO::TypeDesc::FLOAT);
+  ASSERT_TRUE(out->open(path, spec) && out->write_image(OIIO::TypeDesc::FLOAT, rgb.data()) && out->close());
+  try {
+    read_exr(path);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("rgb.exr: no channel 'A'"), std::string::npos) << e.what();
+  }
+  try {
+    read_exr((d / "none.exr").string());
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("none.exr: cannot read the EXR"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ImageFiles, WriterErrorsNameThePathAndLeaveNothing)
+{
+  fs::path d = temp_dir("image_files_errors");
+  RenderedImage img = synthetic_image(8, 8);
+  auto error_of = [&](const std::string& path) -> std::string {
+    try {
+      write_image(path, img);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  std::ofstream(d / "file") << "not a folder";
+  std::string m = error_of((d / "file" / "x.png").string());
+  EXPECT_NE(m.find("is not a folder"), std::string::npos) << m;
+  m = error_of((d / "x.unknownformat").string());
+  EXPECT_NE(m.find("x.unknownformat: unsupported output format '.unknownformat'"), std::string::npos) << m;
+  // /proc takes no new files, not even from root (a chmod'ed folder would not stop root).
+  m = error_of("/proc/blobcast_test.exr");
+  EXPECT_NE(m.find("/proc/blobcast_test.exr: "), std::string::npos) << m;
+  EXPECT_NE(m.find("Cannot open image file"), std::string::npos) << m;  // OpenEXR's words
+  m = error_of("/proc/blobcast_test.png");
+  EXPECT_NE(m.find("/proc/blobcast_test.png: "), std::string::npos) << m;
+  EXPECT_NE(m.find("cannot create"), std::string::npos) << m;
+  std::vector<std::string> left;
+  for (auto& e : fs::directory_iterator(d)) left.push_back(e.path().filename().string());
+  EXPECT_EQ(left, std::vector<std::string>{"file"});
+}
+
+// `render -o x.tif -o x.png`: the TIFF comes through the OpenImageIO module, the same bytes as the PNG.
+TEST(ImageFiles, OtherFormatsThroughTheOpenImageIOModule)
+{
+  fs::path d = temp_dir("image_files_oiio");
+  CliRun r = run_blobcast_logged("render " + std::string(BLOBCAST_SOURCE_DIR) + "/data/default.json --width 48 "
+                                 "--height 32 -o " + (d / "x.png").string() + " -o " + (d / "x.tif").string() +
+                                 " -o " + (d / "x.hdr").string(), d / "render.log");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  PngImage png = read_png_rgba8((d / "x.png").string());
+  auto tif = OIIO::ImageInput::open((d / "x.tif").string());
+  ASSERT_TRUE(tif) << OIIO::geterror();
+  EXPECT_STREQ(tif->format_name(), "tiff");
+  ASSERT_EQ(tif->spec().width, 48);
+  ASSERT_EQ(tif->spec().height, 32);
+  ASSERT_EQ(tif->spec().nchannels, 4);
+  EXPECT_EQ(tif->spec().format, OIIO::TypeDesc::UINT8);
+  std::vector<uint8_t> bytes(png.rgba.size());
+  ASSERT_TRUE(tif->read_image(0, 0, 0, 4, OIIO::TypeDesc::UINT8, bytes.data())) << tif->geterror();
+  EXPECT_EQ(bytes, png.rgba) << "the TIFF holds the PNG's bytes";
+  // .hdr holds floats only: the linear colour, brighter pixels where the PNG is brighter.
+  auto hdr = OIIO::ImageInput::open((d / "x.hdr").string());
+  ASSERT_TRUE(hdr) << OIIO::geterror();
+  ASSERT_EQ(hdr->spec().nchannels, 3);
+  std::vector<float> linear(size_t(48) * 32 * 3);
+  ASSERT_TRUE(hdr->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, linear.data())) << hdr->geterror();
+  size_t darkest = 0, brightest = 0;
+  for (size_t k = 0; k < linear.size() / 3; ++k) {
+    if (png.rgba[4 * k] < png.rgba[4 * darkest]) darkest = k;
+    if (png.rgba[4 * k] > png.rgba[4 * brightest]) brightest = k;
+  }
+  ASSERT_LT(png.rgba[4 * darkest], png.rgba[4 * brightest]);
+  EXPECT_LT(linear[3 * darkest], linear[3 * brightest]);
+}
+
+// Figures for README's table: a 512x512 render of data/default.json written with each EXR
+// compression (fastest of 5) and as PNG; each file read back and compared.
+TEST(ImageFiles, CompressionTableOfARender)
+{
+  Scene scene = load_scene(std::string(BLOBCAST_SOURCE_DIR) + "/data/default.json");
+  scene.camera.width = scene.camera.height = 512;
+  RenderedImage img = render_device(scene);
+  ASSERT_GT(img.stats.hits, 1000u);
+  fs::path d = temp_dir("image_files_table");
+  // Wall time and the process's CPU time (all threads), each the least of 5 writes.
+  struct Times {
+    double wall_ms = 1e30, cpu_ms = 1e30;
+  };
+  auto fastest = [](const std::function<void()>& write) {
+    Times t;
+    for (int r = 0; r < 5; ++r) {
+      auto t0 = std::chrono::steady_clock::now();
+      std::clock_t c0 = std::clock();
+      write();
+      t.cpu_ms = std::min(t.cpu_ms, 1e3 * double(std::clock() - c0) / CLOCKS_PER_SEC);
+      t.wall_ms = std::min(t.wall_ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
+    return t;
+  };
+  std::printf("512x512 data/default.json, all 11 AOVs (raw %zu bytes), fastest of 5, wall and CPU time:\n",
+              img.pixels.size() * 11 * sizeof(float));
+  for (const char* name : {"none", "rle", "zips", "zip", "piz", "dwaa", "dwab"}) {
+    ImageWriteOptions options;
+    options.exr_compression = parse_exr_compression(name, "test");
+    std::string path = (d / (std::string(name) + ".exr")).string();
+    Times t = fastest([&] { write_image(path, img, options); });
+    std::printf("  exr %-5s %7.2f ms (CPU %7.2f ms) %9ju bytes%s\n", name, t.wall_ms, t.cpu_ms,
+                uintmax_t(fs::file_size(path)), options.exr_compression == kDefaultExrCompression ? "  (default)" : "");
+    if (std::string(name) != "dwaa" && std::string(name) != "dwab") expect_same_aovs(img, read_exr(path), name);
+  }
+  // The writer before this one, for comparison: OpenImageIO, zip, the same 11 float channels.
+  {
+    std::string path = (d / "oiio_zip.exr").string();
+    std::vector<float> floats(img.pixels.size() * 11);
+    for (size_t k = 0; k < img.pixels.size(); ++k) {
+      const PixelResult& p = img.pixels[k];
+      float h = is_hit(p) ? 1.0f : 0.0f;
+      float v[11] = {p.rgba.x, p.rgba.y, p.rgba.z, h, h * p.normal_depth.w, p.normal_depth.x, p.normal_depth.y,
+                     p.normal_depth.z, float(p.newton_iterations), float(p.status), float(p.field_evaluations)};
+      std::copy(v, v + 11, &floats[11 * k]);
+    }
+    OIIO::ImageSpec spec(img.width, img.height, 11, OIIO::TypeDesc::FLOAT);
+    spec.channelnames = {"R", "G", "B", "A", "Z", "N.X", "N.Y", "N.Z", "iterations", "status", "evaluations"};
+    spec.attribute("compression", "zip");
+    Times t = fastest([&] {
+      auto out = OIIO::ImageOutput::create(path);
+      ASSERT_TRUE(out && out->open(path, spec) && out->write_image(OIIO::TypeDesc::FLOAT, floats.data()) && out->close());
+    });
+    std::printf("  exr zip through OpenImageIO (the writer before) %7.2f ms (CPU %7.2f ms) %9ju bytes\n", t.wall_ms,
+                t.cpu_ms, uintmax_t(fs::file_size(path)));
+    expect_same_aovs(img, read_exr(path), "OpenImageIO zip");
+  }
+  std::vector<uint8_t> bytes = rgba8_of(img);
+  for (int level : {kPngZlibLevel, 6}) {
+    std::string path = (d / ("level" + std::to_string(level) + ".png")).string();
+    Times t = fastest([&] { write_png_rgba8(path, img.width, img.height, bytes.data(), level); });
+    std::printf("  png zlib level %d %7.2f ms (CPU %7.2f ms) %9ju bytes%s\n", level, t.wall_ms, t.cpu_ms,
+                uintmax_t(fs::file_size(path)), level == kPngZlibLevel ? "  (default)" : "");
+    EXPECT_EQ(read_png_rgba8(path).rgba, bytes) << "level " << level;
+  }
+}
+
+}  // namespace
+}  // namespace bc::test
