@@ -178,6 +178,8 @@ set(BLOBCAST_MODULES blobcast_fit_module blobcast_view_module blobcast_bench_mod
 set_target_properties(${BLOBCAST_MODULES} PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 # Building blobcast builds what it loads.
 add_dependencies(blobcast ${BLOBCAST_MODULES})
+install(TARGETS blobcast RUNTIME DESTINATION bin)
+install(TARGETS ${BLOBCAST_MODULES} LIBRARY DESTINATION lib/blobcast)
 
 include(CTest)
 if(BUILD_TESTING)

@@ -5,6 +5,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <random>
 
@@ -133,6 +134,31 @@ TEST(SrgbEncoding, MatchesTheFormula)
   EXPECT_EQ(srgb8(1.0f), 255);
   EXPECT_EQ(srgb8(7.0f), 255);
   EXPECT_EQ(srgb8(std::nanf("")), 0);
+}
+
+// The table's codes are the device's binary search's (cl_kernels/color_encoding.h), on every
+// 61st float bit pattern from 0 to 1.0 and around each boundary, and on the special values.
+TEST(SrgbEncoding, TableEqualsTheBinarySearch)
+{
+  const float* boundary = srgb8_boundaries().data();
+  size_t checked = 0, wrong = 0;
+  auto check = [&](float x) {
+    ++checked;
+    uint32_t expected = cpu32::srgb8_code(x, boundary);
+    if (srgb8(x) != expected && wrong++ < 5) ADD_FAILURE() << x << ": table " << int(srgb8(x)) << ", search " << expected;
+  };
+  for (uint32_t bits = 0; bits <= 0x3f800000u; bits += 61) {
+    float x;
+    std::memcpy(&x, &bits, sizeof x);
+    check(x);
+  }
+  for (int k = 0; k < BC_SRGB8_BOUNDARIES; ++k)
+    for (float x : {std::nextafter(boundary[k], 0.0f), boundary[k], std::nextafter(boundary[k], 2.0f)}) check(x);
+  for (float x : {-0.0f, -1e-30f, -INFINITY, INFINITY, std::nanf(""), -std::nanf(""), 1.0f, std::nextafter(1.0f, 0.0f),
+                  1e30f, 1e-45f})
+    check(x);
+  EXPECT_GT(checked, 17000000u);
+  EXPECT_EQ(wrong, 0u);
 }
 
 }  // namespace

@@ -50,11 +50,12 @@ RenderStats summarize(const std::vector<PixelResult>& pixels)
 std::vector<uint8_t> rgba8_of(const RenderedImage& img)
 {
   std::vector<uint8_t> bytes(img.pixels.size() * 4);
+  const Srgb8Table& table = srgb8_table();
   for (size_t k = 0; k < img.pixels.size(); ++k) {
     const float4& c = img.pixels[k].rgba;
-    bytes[4 * k + 0] = srgb8(c.x);
-    bytes[4 * k + 1] = srgb8(c.y);
-    bytes[4 * k + 2] = srgb8(c.z);
+    bytes[4 * k + 0] = srgb8(c.x, table);
+    bytes[4 * k + 1] = srgb8(c.y, table);
+    bytes[4 * k + 2] = srgb8(c.z, table);
     bytes[4 * k + 3] = 255;  // opaque: the image shows the background
   }
   return bytes;

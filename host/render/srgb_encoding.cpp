@@ -21,3 +21,23 @@ const std::array<float, BC_SRGB8_BOUNDARIES>& srgb8_boundaries()
 }
 
 }  // namespace bc
+
+namespace bc {
+
+const Srgb8Table& srgb8_table()
+{
+  static const Srgb8Table table = [] {
+    Srgb8Table t{};
+    t.boundary = srgb8_boundaries().data();
+    for (uint32_t b = 0; b < t.first_code.size(); ++b) {
+      uint32_t bits = b << kSrgb8BucketShift;
+      float first;
+      std::memcpy(&first, &bits, sizeof first);
+      t.first_code[b] = static_cast<uint8_t>(cpu32::srgb8_code(first, t.boundary));
+    }
+    return t;
+  }();
+  return table;
+}
+
+}  // namespace bc
