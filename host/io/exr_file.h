@@ -11,8 +11,8 @@ namespace bc {
 enum class ExrCompression { None, Rle, Zips, Zip, Piz, Pxr24, B44, B44a, Dwaa, Dwab };
 
 // The default, rle: measured on a 512^2 render's AOVs (README, "Start-up and output speed"), the
-// only lossless compression within the 20 ms budget: half of the raw size at 1/5 of zips' CPU
-// time (OpenEXR 3.1's zlib: ~100 MB/s a core), zip / piz are slower still for files 1/3 smaller.
+// only lossless compression that fits a 20 ms budget: half of the raw size at a quarter of zips'
+// CPU time (OpenEXR 3.1's zlib: ~100 MB/s a core); zip / piz are slower still, for files 1/3 smaller.
 constexpr ExrCompression kDefaultExrCompression = ExrCompression::Rle;
 
 // "zip" -> ExrCompression::Zip; an unknown name fails naming `where` and the names.
