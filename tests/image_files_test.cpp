@@ -238,6 +238,26 @@ TEST(ImageFiles, OtherFormatsThroughTheOpenImageIOModule)
   EXPECT_LT(linear[3 * darkest], linear[3 * brightest]);
 }
 
+// --exr-compression reaches the file (OpenEXR's header says which), the default is kDefaultExrCompression,
+// and the pixels are the same either way.
+TEST(ImageFiles, ExrCompressionOptionReachesTheFile)
+{
+  fs::path d = temp_dir("image_files_exr_option");
+  std::string render = "render " + std::string(BLOBCAST_SOURCE_DIR) + "/data/default.json --width 40 --height 30";
+  CliRun by_default = run_blobcast_logged(render + " -o " + (d / "default.exr").string(), d / "default.log");
+  ASSERT_EQ(by_default.exit_code, 0) << by_default.output;
+  CliRun zip = run_blobcast_logged(render + " --exr-compression zip -o " + (d / "zip.exr").string(), d / "zip.log");
+  ASSERT_EQ(zip.exit_code, 0) << zip.output;
+  auto compression_of = [](const fs::path& p) { return Imf::InputFile(p.c_str()).header().compression(); };
+  EXPECT_EQ(compression_of(d / "zip.exr"), Imf::ZIP_COMPRESSION);
+  EXPECT_EQ(compression_of(d / "default.exr"), kDefaultExrCompression == ExrCompression::Rle ? Imf::RLE_COMPRESSION
+                                                                                              : Imf::NUM_COMPRESSION_METHODS)
+      << "update this test with the default";
+  RenderedImage a = read_exr((d / "default.exr").string()), b = read_exr((d / "zip.exr").string());
+  ASSERT_EQ(a.pixels.size(), b.pixels.size());
+  expect_same_aovs(a, b, "zip against the default");
+}
+
 // Figures for README's table: a 512x512 render of data/default.json written with each EXR
 // compression (fastest of 5) and as PNG; each file read back and compared.
 TEST(ImageFiles, CompressionTableOfARender)
