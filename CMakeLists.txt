@@ -85,6 +85,10 @@ add_library(blobcast_core_objects OBJECT
   host/io/ply_file.cpp
   host/io/particle_reader.cpp
   host/scene/camera_framing.cpp
+  # The judges of correctness (render --reference; the tests, bench tradeoff): the independent
+  # judge and the double render, in a layer of their own above render.
+  host/judge/independent_judge.cpp
+  host/judge/reference_compare.cpp
   ${EMBEDDED})
 target_include_directories(blobcast_core_objects PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/cl_kernels ${GLM_INCLUDE_DIR})
 target_compile_definitions(blobcast_core_objects PUBLIC CL_TARGET_OPENCL_VERSION=120)
@@ -96,8 +100,6 @@ target_link_libraries(blobcast_core PUBLIC blobcast_core_objects)
 # Benchmarks and their yardsticks (blobcast bench; the tests use them too). OpenImageIO: plots, POV-Ray's PNGs.
 add_library(blobcast_bench_objects OBJECT
   host/bench/stress_corpus.cpp
-  host/bench/reference_compare.cpp
-  host/bench/independent_judge.cpp
   host/bench/tradeoff.cpp
   host/bench/scale_bench.cpp host/bench/povray_peer.cpp
   host/bench/throughput_bench.cpp host/bench/native_term_loops.cpp)

@@ -6,7 +6,7 @@
 #include <cstring>
 #include <filesystem>
 
-#include "bench/reference_compare.h"
+#include "judge/reference_compare.h"
 #include "bench/scale_bench.h"
 #include "render/ambient_render.h"
 #include "scene/scene_writer.h"

@@ -59,6 +59,37 @@ TEST(Cli, RenderWritesPngAndExrWithAllChannels)
   for (auto& e : fs::directory_iterator(d)) EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos);
 }
 
+// render --reference draws the independent judge's picture, --double-reference the double
+// render's; both agree with the device's EXR on every pixel the judge decides, to the depth.
+TEST(Cli, ReferenceRendersAreTheJudgeAndTheDoubleRender)
+{
+  fs::path d = temp_dir("cli_reference");
+  std::string size = " --width 48 --height 36 -o ";
+  CliRun device = run_cli("render " + kScene + size + (d / "device.exr").string());
+  CliRun judge = run_cli("render " + kScene + " --reference" + size + (d / "judge.exr").string());
+  CliRun twin = run_cli("render " + kScene + " --double-reference" + size + (d / "double.exr").string());
+  ASSERT_EQ(device.exit_code, 0) << device.output;
+  ASSERT_EQ(judge.exit_code, 0) << judge.output;
+  ASSERT_EQ(twin.exit_code, 0) << twin.output;
+  EXPECT_NE(judge.output.find("device: independent judge"), std::string::npos) << judge.output;
+  EXPECT_NE(twin.output.find("device: double render"), std::string::npos) << twin.output;
+  RenderedImage a = read_exr((d / "device.exr").string()), j = read_exr((d / "judge.exr").string()),
+                t = read_exr((d / "double.exr").string());
+  ASSERT_EQ(a.pixels.size(), j.pixels.size());
+  ASSERT_EQ(a.pixels.size(), t.pixels.size());
+  size_t hits = 0, disagree = 0;
+  for (size_t k = 0; k < a.pixels.size(); ++k) {
+    const PixelResult &pa = a.pixels[k], &pj = j.pixels[k];
+    bool hit = is_hit(pj);
+    hits += hit;
+    if (hit) EXPECT_EQ(pj.status, unsigned(BC_STATUS_INTERVAL)) << "pixel " << k;
+    if (hit != is_hit(pa) || (hit && std::fabs(pa.normal_depth.w - pj.normal_depth.w) > 1e-4)) ++disagree;
+    if (hit != is_hit(t.pixels[k])) ++disagree;
+  }
+  EXPECT_GT(hits, 300u);
+  EXPECT_LE(disagree, 2u) << "of " << a.pixels.size() << " pixels (silhouette pixels within the judge's slack)";
+}
+
 TEST(Cli, HelpOnEachCommand)
 {
   EXPECT_EQ(run_cli("--help").exit_code, 0);

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "bench/reference_compare.h"
+#include "judge/reference_compare.h"
 #include "test_support.h"
 
 namespace bc::test {

@@ -1,5 +1,5 @@
-// A small golden image: the default scene at 48x48, made by the double-precision host
-// reference (regenerate: build/bin/blobcast render data/default.json --width 48 --height 48
+// A small golden image: the default scene at 48x48, made by the independent judge
+// (regenerate: build/bin/blobcast render data/default.json --width 48 --height 48
 // --reference -o tests/golden/default_48.exr). The device must match it within the stated
 // tolerances; on failure the actual image and the difference are written to test-output/.
 #include <filesystem>

@@ -51,6 +51,7 @@ RenderedImage synthetic_image(int w, int h)
       p.status = (i + j) % 5 == 0 ? BC_STATUS_MISS : ((i + j) % 7 == 0 ? BC_STATUS_INTERVAL : BC_STATUS_NEWTON);
       p.newton_iterations = uint32_t(i % 9);
       p.field_evaluations = uint32_t(i * 3 + j);
+      p.flags = uint32_t((i * 7 + j) % 8);  // every combination of BC_FLAG_*
     }
   return img;
 }
@@ -68,7 +69,8 @@ void expect_same_aovs(const RenderedImage& written, const RenderedImage& read, c
                 b.rgba.w == (hit ? 1.0f : 0.0f) && b.normal_depth.w == (hit ? a.normal_depth.w : 0.0f) &&
                 a.normal_depth.x == b.normal_depth.x && a.normal_depth.y == b.normal_depth.y &&
                 a.normal_depth.z == b.normal_depth.z && a.status == b.status &&
-                a.newton_iterations == b.newton_iterations && a.field_evaluations == b.field_evaluations;
+                a.newton_iterations == b.newton_iterations && a.field_evaluations == b.field_evaluations &&
+                a.flags == b.flags;
     if (!same && wrong++ == 0) ADD_FAILURE() << what << ": pixel " << k << " differs";
   }
   EXPECT_EQ(wrong, 0u) << what;
@@ -99,8 +101,8 @@ TEST(ImageFiles, ExrKeepsEveryChannelUnderEveryLosslessCompression)
 {
   fs::path d = temp_dir("image_files_exr");
   RenderedImage img = synthetic_image(41, 29);
-  const std::vector<std::string> expected_names = {"A",   "B",   "G",          "N.X",    "N.Y",        "N.Z",
-                                                   "R",   "Z",   "evaluations", "iterations", "status"};
+  const std::vector<std::string> expected_names = {"A",   "B",   "G",          "N.X",   "N.Y",        "N.Z",
+                                                   "R",   "Z",   "evaluations", "flags", "iterations", "status"};
   for (const char* name : {"none", "rle", "zips", "zip", "piz", "b44", "b44a"}) {
     ExrCompression c = parse_exr_compression(name, "test");
     EXPECT_STREQ(exr_compression_name(c), name);
@@ -282,8 +284,8 @@ TEST(ImageFiles, CompressionTableOfARender)
     }
     return t;
   };
-  std::printf("512x512 data/default.json, all 11 AOVs (raw %zu bytes), fastest of 5, wall and CPU time:\n",
-              img.pixels.size() * 11 * sizeof(float));
+  std::printf("512x512 data/default.json, all 12 AOVs (raw %zu bytes), fastest of 5, wall and CPU time:\n",
+              img.pixels.size() * 12 * sizeof(float));
   for (const char* name : {"none", "rle", "zips", "zip", "piz", "dwaa", "dwab"}) {
     ImageWriteOptions options;
     options.exr_compression = parse_exr_compression(name, "test");
@@ -313,7 +315,10 @@ TEST(ImageFiles, CompressionTableOfARender)
     });
     std::printf("  exr zip through OpenImageIO (the writer before) %7.2f ms (CPU %7.2f ms) %9ju bytes\n", t.wall_ms,
                 t.cpu_ms, uintmax_t(fs::file_size(path)));
-    expect_same_aovs(img, read_exr(path), "OpenImageIO zip");
+    // A file from before the flags channel existed reads with flags 0.
+    RenderedImage unflagged = img;
+    for (PixelResult& p : unflagged.pixels) p.flags = 0;
+    expect_same_aovs(unflagged, read_exr(path), "OpenImageIO zip, no flags channel");
   }
   std::vector<uint8_t> bytes = rgba8_of(img);
   for (int level : {kPngZlibLevel, 6}) {

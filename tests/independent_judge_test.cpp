@@ -1,4 +1,4 @@
-// The independent judge (bench/independent_judge.h) against analytic answers, and the renderer
+// The independent judge (judge/independent_judge.h) against analytic answers, and the renderer
 // against the judge where a ray meets more nodes than its cache holds (BC_RAY_CAPACITY, 64):
 // subtractive crowds in sum mode, hull-less crowds in ratio mode and dense positive crowds,
 // at 1x, 2x and 10x the capacity. No node may be dropped on a ray: a full cache continues the
@@ -7,8 +7,8 @@
 #include <cstdio>
 #include <random>
 
-#include "bench/independent_judge.h"
-#include "bench/reference_compare.h"
+#include "judge/independent_judge.h"
+#include "judge/reference_compare.h"
 #include "test_support.h"
 
 namespace bc::test {

@@ -9,8 +9,8 @@
 #include <filesystem>
 #include <random>
 
-#include "bench/independent_judge.h"
-#include "bench/reference_compare.h"
+#include "judge/independent_judge.h"
+#include "judge/reference_compare.h"
 #include "scene/scene_writer.h"
 #include "test_support.h"
 

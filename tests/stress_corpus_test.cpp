@@ -1,9 +1,9 @@
 // The stress corpus, every kernel and mode: newton+interval must give zero wrong pixels
-// against the independent judge (bench/independent_judge.h), and against the double render
+// against the independent judge (judge/independent_judge.h), and against the double render
 // of the same algorithm as a second check; Newton alone is recorded.
 #include <chrono>
 
-#include "bench/reference_compare.h"
+#include "judge/reference_compare.h"
 #include "bench/stress_corpus.h"
 #include "test_support.h"
 

@@ -18,7 +18,7 @@
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
-#include "bench/reference_compare.h"
+#include "judge/reference_compare.h"
 #include "cl/cl_runtime.h"
 #include "core/module_loader.h"
 #include "io/image_output.h"

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <random>
 
-#include "bench/reference_compare.h"
+#include "judge/reference_compare.h"
 #include "render/frame_setup.h"
 
 namespace bc {

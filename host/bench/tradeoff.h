@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "bench/reference_compare.h"
+#include "judge/reference_compare.h"
 #include "cl/cl_runtime.h"
 #include "scene/scene.h"
 

@@ -18,8 +18,10 @@
 namespace bc {
 namespace {
 
-const char* kExrChannels[] = {"R", "G", "B", "A", "Z", "N.X", "N.Y", "N.Z", "iterations", "status", "evaluations"};
-constexpr int kExrChannelCount = 11;
+const char* kExrChannels[] = {"R",          "G",      "B",           "A",    "Z", "N.X", "N.Y", "N.Z",
+                              "iterations", "status", "evaluations", "flags"};
+constexpr int kExrChannelCount = 12;
+constexpr int kFlagsChannel = 11;  // optional on reading: files written before it existed lack it
 
 struct CompressionName {
   ExrCompression value;
@@ -78,6 +80,7 @@ void write_aov_exr(const std::string& path, const RenderedImage& img, ExrCompres
     o[8] = static_cast<float>(p.newton_iterations);
     o[9] = static_cast<float>(p.status);
     o[10] = static_cast<float>(p.field_evaluations);
+    o[11] = static_cast<float>(p.flags);
   }
   use_every_core_for_exr();
   try {
@@ -114,7 +117,8 @@ RenderedImage read_exr(const std::string& path)
                    window.min.y * static_cast<ptrdiff_t>(y_stride);
     Imf::FrameBuffer frame;
     for (int c = 0; c < kExrChannelCount; ++c) {
-      if (!file.header().channels().findChannel(kExrChannels[c])) fail(path, ": no channel '", kExrChannels[c], "'");
+      if (!file.header().channels().findChannel(kExrChannels[c]) && c != kFlagsChannel)
+        fail(path, ": no channel '", kExrChannels[c], "'");
       frame.insert(kExrChannels[c], Imf::Slice(Imf::FLOAT, origin + c * sizeof(float), x_stride, y_stride));
     }
     file.setFrameBuffer(frame);
@@ -133,7 +137,7 @@ RenderedImage read_exr(const std::string& path)
     p.newton_iterations = static_cast<uint32_t>(o[8]);
     p.status = static_cast<uint32_t>(o[9]);
     p.field_evaluations = static_cast<uint32_t>(o[10]);
-    p.flags = 0;
+    p.flags = static_cast<uint32_t>(o[kFlagsChannel]);  // a missing channel reads as 0
   }
   return img;
 }

@@ -21,7 +21,7 @@ const char* exr_compression_name(ExrCompression c);
 // Every name, space-separated (for help texts and messages).
 const char* exr_compression_names();
 
-// The channels, in this order: R G B A Z N.X N.Y N.Z iterations status evaluations (float).
+// The channels, in this order: R G B A Z N.X N.Y N.Z iterations status evaluations flags (float).
 // A and Z are 0 on misses. Written to path as it is (callers go through a temporary).
 void write_aov_exr(const std::string& path, const RenderedImage& image, ExrCompression compression);
 

@@ -14,7 +14,7 @@ struct ImageWriteOptions {
 };
 
 // By extension: .png writes the shaded 8-bit sRGB image; .exr writes float channels
-// R G B A Z N.X N.Y N.Z iterations status evaluations (io/exr_file.h); any other extension that
+// R G B A Z N.X N.Y N.Z iterations status evaluations flags (io/exr_file.h); any other extension that
 // OpenImageIO writes (.tif .jpg .bmp .hdr ...) the shaded image: 8-bit sRGB, linear float for
 // float-only formats (.hdr .pfm), with alpha (1 on hits) where the format has it.
 void write_image(const std::string& path, const RenderedImage& image, const ImageWriteOptions& options = {});

@@ -1,4 +1,4 @@
-#include "bench/independent_judge.h"
+#include "judge/independent_judge.h"
 
 #include <algorithm>
 #include <cmath>

@@ -7,7 +7,7 @@
 
 #include "render/frame_setup.h"
 #include "render/renderer.h"
-#include "bench/independent_judge.h"
+#include "judge/independent_judge.h"
 
 namespace bc {
 
@@ -23,7 +23,7 @@ class FieldProbe {
   FrameSetup frame_;
 };
 
-// The second check, different from the judge (bench/independent_judge.h): the render path's
+// The second check, different from the judge (judge/independent_judge.h): the render path's
 // own algorithm (ray_math.h: tiles or not, node cache, windows, root finders) compiled in double
 // with the interval method, at T and T(1 -+ slack). It measures float against double of one
 // algorithm, so it cannot see what that algorithm gets wrong in both precisions.

@@ -1,4 +1,4 @@
-#include "bench/reference_compare.h"
+#include "judge/reference_compare.h"
 
 #include <algorithm>
 #include <chrono>
