@@ -76,10 +76,9 @@ Scene random_scene(std::mt19937_64& rng, size_t index, std::string& what)
     s.camera.position = n.centre + 0.1 * n.radius * dir;
     s.camera.look_at = n.centre + n.radius * glm::dvec3(1, 0.3, 0.1);
   } else if (camera == 4) {
-    // 10 to 30 extents away. Farther (a scene 300 extents, ~800 radii, away) the float depth
-    // of a hit can land more than 1e-3 R behind the judge's first crossing: issue 13's item on
-    // precision far from the camera (rebased ray origins) is not done yet (docs/scene-format.md).
-    double distance = extent * std::pow(10.0, 1 + 0.5 * u(rng));
+    // 10 to 1000 extents away (up to ~10^5 radii for the small ones): rebased rays
+    // (docs/scene-format.md, "Certified in float, and precision far from the camera").
+    double distance = extent * std::pow(10.0, 1 + 2 * u(rng));
     s.camera.position = centre + distance * dir;
     s.camera.look_at = centre;
     s.camera.fov_y = std::max(0.5, 2 * std::atan(0.7 * extent / distance) * 180 / M_PI);
@@ -137,6 +136,7 @@ TEST(RandomScenes, DefaultMethodHasNoWrongPixelsAgainstTheIndependentJudge)
               "scenes with wrong pixels\n",
               count, static_cast<unsigned long long>(seed), pixels, hits, ambiguous, fell_back, failed);
   EXPECT_GT(hits, pixels / 20) << "the scenes must show surfaces";
+  EXPECT_LT(ambiguous, pixels / 20) << "pixels the judge leaves undecided";
 }
 
 }  // namespace

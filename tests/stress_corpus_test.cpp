@@ -45,7 +45,7 @@ TEST_P(StressCorpus, CertifiedMethodHasNoWrongPixels)
     RecordProperty(c.name + "_newton_wrong", static_cast<int>(en.wrong));
     ++cases;
   }
-  EXPECT_GE(cases, mode == BC_MODE_SUM ? 14u : 13u);
+  EXPECT_GE(cases, mode == BC_MODE_SUM ? 16u : 15u);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllKernels, StressCorpus,

@@ -46,7 +46,8 @@ std::vector<std::string> stress_case_names()
 {
   return {"grazing_slab",   "neck_above",         "neck_below",         "coincident_pair", "coincident_200",
           "five_decades",   "far_from_origin",    "threshold_near_zero", "threshold_near_max", "camera_inside",
-          "subtractive",    "dense_overlap",      "subtractive_crowd",  "hullless_crowd",  "grazing_dense_slab"};
+          "subtractive",    "dense_overlap",      "subtractive_crowd",  "hullless_crowd",  "grazing_dense_slab",
+          "far_camera",     "tiny_far"};
 }
 
 std::vector<StressCase> stress_corpus(int kernel, int mode, int size)
@@ -107,6 +108,18 @@ std::vector<StressCase> stress_corpus(int kernel, int mode, int size)
     s.camera.position = o + glm::dvec3(0, 0, 6);
     s.camera.look_at = o;
     add("far_from_origin", s);
+  }
+  // Far from the camera through a narrow lens (rebased rays, tolerances at t's float resolution):
+  // the cluster above at 10^4 radii, and a cluster of tiny nodes (10^-3) 10^4 of their radii away.
+  for (double r : {R, 1e-3 * R}) {
+    const char* name = r == R ? "far_camera" : "tiny_far";
+    Scene s = base(kernel, mode, size, name);
+    for (glm::dvec3 c : {glm::dvec3(-0.7, 0, 0), glm::dvec3(0.6, 0.2, 0), glm::dvec3(0, 0.8, -0.3)})
+      s.nodes.push_back({r * c, r, 1.0});
+    s.camera.position = 1e4 * r * glm::normalize(glm::dvec3(0.3, 0.4, 1));
+    s.camera.look_at = {0, 0.3 * r, 0};
+    s.camera.fov_y = 2 * std::atan(1.6e-4) * 180 / M_PI;
+    add(name, s);
   }
   {  // T near 0: the surface sits by the support boundary, where poly6's gradient vanishes.
     Scene s = base(kernel, mode, size, "threshold_near_zero");

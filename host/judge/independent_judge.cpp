@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <thread>
 
@@ -282,6 +283,39 @@ double float_position_resolution(const Scene& scene)
   return 2.0 * (double(std::nextafter(f, HUGE_VALF)) - double(f));
 }
 
+void add_position_shifts(ReferenceHits& ref, const Scene& scene, const std::function<FirstHits(const Scene&)>& first_hits)
+{
+  // Far from the camera, the float positions a renderer holds (camera-relative centres, ray
+  // directions) are off by up to ~ulp of the distance: the answer for a pixel whose first hit
+  // moves under such a shift is not decided by the scene. Below 1e-4 median radii the threshold
+  // slack already covers it.
+  std::vector<double> radii;
+  for (const SceneNode& n : scene.nodes) radii.push_back(n.radius);
+  ref.position_shift = 0;
+  ref.shift_jump.clear();
+  if (radii.empty()) return;
+  std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
+  double shift = float_position_resolution(scene);
+  if (!(shift > 1e-4 * radii[radii.size() / 2])) return;
+  ref.position_shift = shift;
+  const Camera& cam = scene.camera;
+  glm::dvec3 forward = glm::normalize(cam.look_at - cam.position);
+  glm::dvec3 right = glm::normalize(glm::cross(forward, cam.up)), up = glm::cross(right, forward);
+  ref.shift_jump.assign(ref.exact.hit.size(), 0.0);
+  for (glm::dvec3 step : {right, -right, up, -up}) {
+    Scene shifted = scene;
+    shifted.camera.position += shift * step;
+    shifted.camera.look_at += shift * step;
+    FirstHits h = first_hits(shifted);
+    for (size_t k = 0; k < h.hit.size(); ++k) {
+      double jump = h.hit[k] != ref.exact.hit[k] || h.undecided[k] ? HUGE_VAL
+                    : h.hit[k]                                     ? std::fabs(h.depth[k] - ref.exact.depth[k])
+                                                                   : 0.0;
+      ref.shift_jump[k] = std::max(ref.shift_jump[k], jump);
+    }
+  }
+}
+
 ReferenceHits independent_reference(const Scene& scene, double slack, const JudgeSettings& settings)
 {
   ReferenceHits ref;
@@ -291,36 +325,7 @@ ReferenceHits independent_reference(const Scene& scene, double slack, const Judg
   ref.exact = judge_first_hits(scene, T, settings);
   ref.lower = judge_first_hits(scene, T * (1 - slack), settings);
   ref.upper = judge_first_hits(scene, T * (1 + slack), settings);
-
-  // Far from the camera, the float positions a renderer holds (camera-relative centres, ray
-  // directions) are off by up to ~ulp of the distance: the answer for a pixel whose first hit
-  // moves under such a shift is not decided by the scene. Below 1e-4 median radii the threshold
-  // slack already covers it.
-  std::vector<double> radii;
-  for (const SceneNode& n : scene.nodes) radii.push_back(n.radius);
-  if (radii.empty()) return ref;
-  std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
-  ref.position_shift = float_position_resolution(scene);
-  if (!(ref.position_shift > 1e-4 * radii[radii.size() / 2])) {
-    ref.position_shift = 0;
-    return ref;
-  }
-  const Camera& cam = scene.camera;
-  glm::dvec3 forward = glm::normalize(cam.look_at - cam.position);
-  glm::dvec3 right = glm::normalize(glm::cross(forward, cam.up)), up = glm::cross(right, forward);
-  ref.shift_jump.assign(ref.exact.hit.size(), 0.0);
-  for (glm::dvec3 step : {right, -right, up, -up}) {
-    Scene shifted = scene;
-    shifted.camera.position += ref.position_shift * step;
-    shifted.camera.look_at += ref.position_shift * step;
-    FirstHits h = judge_first_hits(shifted, T, settings);
-    for (size_t k = 0; k < h.hit.size(); ++k) {
-      double jump = h.hit[k] != ref.exact.hit[k] || h.undecided[k] ? HUGE_VAL
-                    : h.hit[k]                                     ? std::fabs(h.depth[k] - ref.exact.depth[k])
-                                                                   : 0.0;
-      ref.shift_jump[k] = std::max(ref.shift_jump[k], jump);
-    }
-  }
+  add_position_shifts(ref, scene, [&](const Scene& s) { return judge_first_hits(s, T, settings); });
   return ref;
 }
 

@@ -7,6 +7,7 @@
 // every profile decreases in q) and split front to back until the bound excludes T or the piece
 // is shorter than the resolution, where a sign change of F - T is checked by evaluation.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -53,7 +54,11 @@ struct ReferenceHits {
 // 2 ulp of the float distance from the camera to the farthest point of any support.
 double float_position_resolution(const Scene& scene);
 
-// The judge at the three thresholds.
+// The rule's far-camera part: for a scene whose float resolution (float_position_resolution)
+// exceeds 1e-4 median radii, the first hits at T with the camera shifted by it four ways.
+void add_position_shifts(ReferenceHits& ref, const Scene& scene, const std::function<FirstHits(const Scene&)>& first_hits);
+
+// The judge at the three thresholds, and the shifts where they apply.
 ReferenceHits independent_reference(const Scene& scene, double threshold_slack = 1e-4,
                                     const JudgeSettings& settings = {});
 

@@ -94,6 +94,11 @@ ReferenceHits double_render_reference(const Scene& scene, double slack, bool bru
   ref.lower = first_hits_of(render_reference(prepare_frame(s), Precision::Double, brute_force));
   s.field.threshold = scene.field.threshold * (1 + slack);
   ref.upper = first_hits_of(render_reference(prepare_frame(s), Precision::Double, brute_force));
+  add_position_shifts(ref, s, [&](const Scene& shifted) {
+    Scene at_T = shifted;
+    at_T.field.threshold = scene.field.threshold;
+    return first_hits_of(render_reference(prepare_frame(at_T), Precision::Double, brute_force));
+  });
   return ref;
 }
 
