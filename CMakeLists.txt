@@ -56,6 +56,7 @@ add_custom_command(
 add_library(blobcast_core STATIC
   host/core/shared_types_check.cpp
   host/scene/scene.cpp
+  host/scene/node_array.cpp
   host/cl/cl_runtime.cpp
   host/render/frame_setup.cpp
   host/render/renderer.cpp
@@ -79,6 +80,7 @@ add_library(blobcast_core STATIC
   host/bench/tradeoff.cpp
   host/bench/scale_bench.cpp host/bench/povray_peer.cpp
   host/bench/throughput_bench.cpp host/bench/native_term_loops.cpp
+  host/bench/input_bench.cpp
   ${EMBEDDED})
 # The native yardstick of `bench throughput`: built for this machine, as the issue's native loop.
 set_source_files_properties(host/bench/native_term_loops.cpp PROPERTIES COMPILE_OPTIONS "-O3;-march=native")

@@ -6,6 +6,7 @@ add_executable(blobcast_tests
   device_vs_host_test.cpp
   golden_image_test.cpp
   scene_parser_test.cpp
+  scene_node_array_test.cpp
   cli_test.cpp
   frame_sequence_test.cpp
   stress_corpus_test.cpp

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/input_bench.h"
 #include "bench/povray_peer.h"
 #include "bench/scale_bench.h"
 #include "bench/throughput_bench.h"
@@ -50,7 +51,16 @@ const char* kBenchUsage =
     "  --block N               nodes per side of the dense block (default 16: 4096 nodes)\n"
     "  --evaluations N         field evaluations per ray in the hot loop (default 64)\n"
     "  --repeats N             runs after a warm-up, the fastest is kept (default 5)\n"
-    "  --device NAME|INDEX     OpenCL device\n";
+    "  --device NAME|INDEX     OpenCL device\n"
+    "\n"
+    "usage: blobcast bench input [options]\n"
+    "  Reading speed: generates a scene with N inline JSON nodes and particle files in every\n"
+    "  binary format (VTK, BGEO, PLY, XYZ) in a temporary folder, times load_scene and\n"
+    "  read_particles on them (fastest of the repeats) and prints MB/s.\n"
+    "  --nodes N               inline scene nodes (default 1000000)\n"
+    "  --particles N           particles per file (default 10000000)\n"
+    "  --repeats N             reads per file, the fastest is kept (default 3)\n"
+    "  --dir DIR               write (and keep) the files there instead\n";
 
 size_t count_arg(const std::string& opt, const std::string& v)
 {
@@ -231,6 +241,17 @@ int bench_throughput(int argc, char** argv, int i)
   return 0;
 }
 
+int bench_input(int argc, char** argv, int i)
+{
+  InputBenchOptions opt;
+  BenchOptions table;
+  table.with_value = {{"--nodes", count(opt.nodes)}, {"--particles", count(opt.particles)},
+                      {"--repeats", integer(opt.repeats)}, {"--dir", text(opt.dir)}};
+  if (!parse_bench_options("input", argc, argv, i, table)) return 0;
+  print_input_bench_table(run_input_bench(opt, true));
+  return 0;
+}
+
 }  // namespace
 
 int run_bench_command(int argc, char** argv, int first)
@@ -243,7 +264,8 @@ int run_bench_command(int argc, char** argv, int first)
   if (what == "tradeoff") return bench_tradeoff(argc, argv, first + 1);
   if (what == "scale") return bench_scale(argc, argv, first + 1);
   if (what == "throughput") return bench_throughput(argc, argv, first + 1);
-  fail("bench: unknown benchmark '", what, "' (available: tradeoff, scale, throughput)");
+  if (what == "input") return bench_input(argc, argv, first + 1);
+  fail("bench: unknown benchmark '", what, "' (available: tradeoff, scale, throughput, input)");
 }
 
 }  // namespace bc

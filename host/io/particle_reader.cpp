@@ -15,6 +15,7 @@
 #include <string_view>
 
 #include "core/error.h"
+#include "io/byte_order.h"
 #include "io/ply_file.h"
 
 namespace bc {
@@ -63,19 +64,6 @@ std::string printable(std::string_view s)
   for (char c : s.substr(0, 40)) out += (c >= 32 && c < 127) ? c : '?';
   if (s.size() > 40) out += "...";
   return out + "'";
-}
-
-// ---- binary helpers --------------------------------------------------------------------
-
-template <typename T>
-T load(const char* p, bool big_endian)
-{
-  unsigned char b[sizeof(T)];
-  std::memcpy(b, p, sizeof(T));
-  if (big_endian != (std::endian::native == std::endian::big)) std::reverse(b, b + sizeof(T));
-  T v;
-  std::memcpy(&v, b, sizeof(T));
-  return v;
 }
 
 // ---- attribute names and checks --------------------------------------------------------
@@ -157,23 +145,30 @@ int vtk_size(VType t)
   return 0;
 }
 
-double vtk_value(VType t, const char* p)  // binary, big-endian
+// Calls sink(i, value, offset) for the n big-endian values of type t from data + offset: one
+// loop per type, so that a large binary array decodes without a type switch per value.
+template <typename Sink>
+void for_each_vtk_value(VType t, const char* data, size_t offset, uint64_t n, Sink&& sink)
 {
+  auto decode = [&](auto type) {
+    using T = decltype(type);
+    const char* p = data + offset;
+    for (uint64_t i = 0; i < n; ++i) sink(i, static_cast<double>(load_bytes<T>(p + i * sizeof(T), true)), offset + i * sizeof(T));
+  };
   switch (t) {
-    case VType::I8: return static_cast<int8_t>(*p);
-    case VType::U8: return static_cast<uint8_t>(*p);
-    case VType::I16: return load<int16_t>(p, true);
-    case VType::U16: return load<uint16_t>(p, true);
-    case VType::I32: return load<int32_t>(p, true);
-    case VType::U32: return load<uint32_t>(p, true);
-    case VType::I64: return static_cast<double>(load<int64_t>(p, true));
-    case VType::U64: return static_cast<double>(load<uint64_t>(p, true));
-    case VType::F32: return load<float>(p, true);
-    case VType::F64: return load<double>(p, true);
+    case VType::I8: return decode(int8_t{});
+    case VType::U8: return decode(uint8_t{});
+    case VType::I16: return decode(int16_t{});
+    case VType::U16: return decode(uint16_t{});
+    case VType::I32: return decode(int32_t{});
+    case VType::U32: return decode(uint32_t{});
+    case VType::I64: return decode(int64_t{});
+    case VType::U64: return decode(uint64_t{});
+    case VType::F32: return decode(float{});
+    case VType::F64: return decode(double{});
     case VType::Bit:
-    case VType::None: break;
+    case VType::None: return;
   }
-  return 0;
 }
 
 class VtkReader {
@@ -283,9 +278,8 @@ class VtkReader {
         pos_ += (n + 7) / 8;
         return;
       }
-      int size = vtk_size(t);
-      for (uint64_t i = 0; i < n; ++i) sink(i, vtk_value(t, d_.data() + pos_ + i * size), pos_ + i * size);
-      pos_ += n * size;
+      for_each_vtk_value(t, d_.data(), pos_, n, sink);
+      pos_ += n * vtk_size(t);
       return;
     }
     for (uint64_t i = 0; i < n; ++i) {
@@ -588,14 +582,14 @@ class BgeoReader {
     }
     const char* v = need(4, 5, "the version");
     if (v[0] != 'V') bad(4, "unsupported BGEO version character ", printable(std::string_view(v, 1)), " (expected 'V')");
-    int32_t version = load<int32_t>(v + 1, true);
+    int32_t version = load_bytes<int32_t>(v + 1, true);
     if (version != 5) bad(5, "unsupported BGEO version ", version, " (expected 5)");
     const char* h = need(9, 32, "the header counts");
     static const char* names[8] = {"points", "primitives", "point groups", "primitive groups",
                                    "point attributes", "vertex attributes", "primitive attributes", "detail attributes"};
     int32_t counts[8];
     for (int i = 0; i < 8; ++i) {
-      counts[i] = load<int32_t>(h + 4 * i, true);
+      counts[i] = load_bytes<int32_t>(h + 4 * i, true);
       if (counts[i] < 0) bad(9 + 4 * i, "negative count of ", names[i], ": ", counts[i]);
     }
     const uint64_t npoints = static_cast<uint64_t>(counts[0]);
@@ -605,22 +599,22 @@ class BgeoReader {
     for (int32_t a = 0; a < counts[4]; ++a) {
       BgeoAttribute at;
       at.def_offset = off;
-      uint16_t len = load<uint16_t>(need(off, 2, "an attribute name length"), true);
+      uint16_t len = load_bytes<uint16_t>(need(off, 2, "an attribute name length"), true);
       at.name.assign(need(off + 2, len, "an attribute name"), len);
       off += 2 + len;
       const char* p = need(off, 6, "an attribute definition");
-      at.size = load<uint16_t>(p, true);
-      at.type = load<int32_t>(p + 2, true);
+      at.size = load_bytes<uint16_t>(p, true);
+      at.type = load_bytes<int32_t>(p + 2, true);
       off += 6;
       if (at.type == 0 || at.type == 1 || at.type == 5) {
         need(off, 4ull * at.size, "the attribute defaults");
         off += 4ull * at.size;
       } else if (at.type == 4) {  // indexed string: a table of strings, then an index per point
-        int32_t strings = load<int32_t>(need(off, 4, "a string table size"), true);
+        int32_t strings = load_bytes<int32_t>(need(off, 4, "a string table size"), true);
         if (strings < 0) bad(off, "attribute ", printable(at.name), ": negative string count ", strings);
         off += 4;
         for (int32_t s = 0; s < strings; ++s) {
-          uint16_t sl = load<uint16_t>(need(off, 2, "a string length"), true);
+          uint16_t sl = load_bytes<uint16_t>(need(off, 2, "a string length"), true);
           need(off + 2, sl, "a string");
           off += 2 + sl;
         }
@@ -671,20 +665,20 @@ class BgeoReader {
       uint64_t base = off + i * point_bytes;
       const char* p = d.data() + base;
       auto where = [&] { return location(base); };
-      glm::dvec3 pos(load<float>(p, true), load<float>(p + 4, true), load<float>(p + 8, true));
+      glm::dvec3 pos(load_bytes<float>(p, true), load_bytes<float>(p + 4, true), load_bytes<float>(p + 8, true));
       check_position(src_, i, pos, where);
       out_.positions[i] = pos;
       if (radius >= 0) {
-        out_.radius[i] = load<float>(p + attrs[radius].offset, true);
+        out_.radius[i] = load_bytes<float>(p + attrs[radius].offset, true);
         check_radius(src_, i, out_.radius[i], where);
       }
       if (strength >= 0) {
-        out_.strength[i] = load<float>(p + attrs[strength].offset, true);
+        out_.strength[i] = load_bytes<float>(p + attrs[strength].offset, true);
         check_strength(src_, i, out_.strength[i], where);
       }
       if (velocity >= 0) {
         const char* q = p + attrs[velocity].offset;
-        out_.velocity[i] = {load<float>(q, true), load<float>(q + 4, true), load<float>(q + 8, true)};
+        out_.velocity[i] = {load_bytes<float>(q, true), load_bytes<float>(q + 4, true), load_bytes<float>(q + 8, true)};
       }
     }
   }
@@ -780,7 +774,7 @@ void read_xyz(const std::string& data, const std::string& src, ParticleSet& out)
   out.positions.resize(n);
   for (size_t i = 0; i < n; ++i) {
     const char* p = data.data() + 12 * i;
-    out.positions[i] = {load<float>(p, false), load<float>(p + 4, false), load<float>(p + 8, false)};
+    out.positions[i] = {load_bytes<float>(p, false), load_bytes<float>(p + 4, false), load_bytes<float>(p + 8, false)};
     check_position(src, i, out.positions[i], [&] { return "byte offset " + std::to_string(12 * i); });
   }
 }

@@ -1,4 +1,5 @@
 #include "io/ply_file.h"
+#include "io/byte_order.h"
 #include "io/text_tokens.h"
 
 #include <charconv>
@@ -220,20 +221,17 @@ void BodyReader::need_bytes(uint64_t n, const Element& e) const
 
 double BodyReader::binary_value(Type t, size_t at) const
 {
-  unsigned char b[8];
-  int n = type_size(t);
-  std::memcpy(b, data_.data() + at, n);
-  if (header_.format == Format::BinaryBigEndian)
-    for (int i = 0; i < n / 2; ++i) std::swap(b[i], b[n - 1 - i]);
+  const char* p = data_.data() + at;
+  const bool big = header_.format == Format::BinaryBigEndian;
   switch (t) {
-    case Type::Int8: { int8_t v; std::memcpy(&v, b, 1); return v; }
-    case Type::UInt8: return b[0];
-    case Type::Int16: { int16_t v; std::memcpy(&v, b, 2); return v; }
-    case Type::UInt16: { uint16_t v; std::memcpy(&v, b, 2); return v; }
-    case Type::Int32: { int32_t v; std::memcpy(&v, b, 4); return v; }
-    case Type::UInt32: { uint32_t v; std::memcpy(&v, b, 4); return v; }
-    case Type::Float32: { float v; std::memcpy(&v, b, 4); return v; }
-    case Type::Float64: { double v; std::memcpy(&v, b, 8); return v; }
+    case Type::Int8: return load_bytes<int8_t>(p, big);
+    case Type::UInt8: return load_bytes<uint8_t>(p, big);
+    case Type::Int16: return load_bytes<int16_t>(p, big);
+    case Type::UInt16: return load_bytes<uint16_t>(p, big);
+    case Type::Int32: return load_bytes<int32_t>(p, big);
+    case Type::UInt32: return load_bytes<uint32_t>(p, big);
+    case Type::Float32: return load_bytes<float>(p, big);
+    case Type::Float64: return load_bytes<double>(p, big);
     case Type::None: break;
   }
   return 0;

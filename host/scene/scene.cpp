@@ -1,10 +1,11 @@
 #include "scene/scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <set>
-#include <sstream>
+#include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
@@ -12,13 +13,12 @@
 #include "core/shared_types_host.h"
 #include "io/particle_reader.h"
 #include "scene/camera_framing.h"
+#include "scene/node_array.h"
 
 namespace bc {
 namespace {
 
 using nlohmann::json;
-
-constexpr int kMaxJsonDepth = 64;
 
 // A key path for messages, e.g. "camera.position" or "nodes[3]".
 struct Where {
@@ -32,27 +32,6 @@ template <typename... Parts>
 [[noreturn]] void bad(const Where& w, const Parts&... parts)
 {
   fail(w.file, ": ", w.path.empty() ? std::string("(top level)") : w.path, ": ", parts...);
-}
-
-// nlohmann's parser recurses; refuse deep nesting before it can exhaust the stack.
-void check_depth(const std::string& text, const std::string& file)
-{
-  int depth = 0, line = 1;
-  bool in_string = false, escaped = false;
-  for (char c : text) {
-    if (c == '\n') ++line;
-    if (in_string) {
-      if (escaped) escaped = false;
-      else if (c == '\\') escaped = true;
-      else if (c == '"') in_string = false;
-      continue;
-    }
-    if (c == '"') in_string = true;
-    else if (c == '[' || c == '{') {
-      if (++depth > kMaxJsonDepth)
-        fail(file, ":", line, ": JSON nested deeper than ", kMaxJsonDepth, " levels");
-    } else if (c == ']' || c == '}') --depth;
-  }
 }
 
 void check_keys(const json& obj, const Where& w, std::initializer_list<const char*> allowed)
@@ -124,21 +103,17 @@ void parse_field(const json& j, const Where& w, FieldSettings& f)
   if (j.contains("sharpness")) f.sharpness = number(j["sharpness"], w.at("sharpness"));
 }
 
-void parse_nodes(const json& j, const Where& w, std::vector<SceneNode>& nodes)
+// The DOM holds [] for an inline array; its nodes were read from the text (scene/node_array.h).
+void parse_nodes(const json& j, const Where& w, std::optional<NodeArray>& inline_nodes, std::vector<SceneNode>& nodes)
 {
   if (!j.is_array()) bad(w, "expected an array of [x, y, z, R] or [x, y, z, R, s]");
-  if (j.size() > kMaxNodes) bad(w, j.size(), " nodes exceed the limit of ", kMaxNodes);
-  nodes.reserve(j.size());
-  for (size_t i = 0; i < j.size(); ++i) {
-    Where wi = w.index(i);
-    const json& n = j[i];
-    if (!n.is_array() || (n.size() != 4 && n.size() != 5)) bad(wi, "expected [x, y, z, R] or [x, y, z, R, s]");
-    SceneNode node;
-    node.centre = {number(n[0], wi.index(0)), number(n[1], wi.index(1)), number(n[2], wi.index(2))};
-    node.radius = number(n[3], wi.index(3));
-    node.strength = n.size() == 5 ? number(n[4], wi.index(4)) : 1.0;
-    nodes.push_back(node);
+  if (!inline_nodes) throw std::logic_error("parse_scene: the nodes array was parsed but not found by scan_scene_text");
+  if (inline_nodes->count > kMaxNodes) bad(w, inline_nodes->count, " nodes exceed the limit of ", kMaxNodes);
+  if (const auto& e = inline_nodes->node_error) {
+    Where wi = w.index(e->index);
+    bad(e->value >= 0 ? wi.index(static_cast<size_t>(e->value)) : wi, e->cause);
   }
+  nodes = std::move(inline_nodes->nodes);
 }
 
 void parse_lights(const json& j, const Where& w, std::vector<Light>& lights)
@@ -293,30 +268,83 @@ int parse_method_name(const std::string& name, const std::string& where)
   fail(where, ": unknown method '", name, "' (expected newton, newton+interval or interval)");
 }
 
-Scene parse_scene(const std::string& text, const std::string& source)
+namespace {
+
+// "SOURCE:LINE:COLUMN: malformed JSON: ..." at nlohmann's byte count (1-based: the last byte read).
+[[noreturn]] void malformed(const std::string& text, const std::string& source, size_t byte, const std::string& what)
 {
-  check_depth(text, source);
-  json doc;
+  byte = std::min(byte, text.size());
+  int line = 1, column = 1;
+  for (size_t i = 0; i + 1 < byte; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  auto pos = what.find("parse error");
+  fail(source, ":", line, ":", column, ": malformed JSON: ", pos == std::string::npos ? what : what.substr(pos));
+}
+
+// nlohmann parses the text with the inline nodes array (if any) replaced by []. Of two
+// errors, in that text and in the array, the first in the file is reported, as a parse of
+// the whole text would.
+json parse_document(const std::string& text, const std::string& source, const std::optional<NodeArraySpan>& span,
+                    const std::optional<NodeArray>& nodes)
+{
+  const NodeArray::SyntaxError* in_nodes = nodes && nodes->syntax_error ? &*nodes->syntax_error : nullptr;
+  auto nodes_malformed = [&] { malformed(text, source, in_nodes->offset + 1, in_nodes->cause); };
+  if (!span) {
+    try {
+      return json::parse(text);
+    } catch (const json::parse_error& e) {
+      malformed(text, source, e.byte, e.what());
+    } catch (const json::exception& e) {  // e.g. a number that overflows a double
+      fail(source, ": malformed JSON: ", e.what());
+    }
+  }
+  const std::string rest = text.substr(0, span->begin) + "[]" + text.substr(span->end);
+  const size_t after_placeholder = span->begin + 2;  // nlohmann's byte count of the placeholder's ']'
   try {
-    doc = json::parse(text);
+    json doc = json::parse(rest);
+    if (in_nodes) nodes_malformed();
+    return doc;
   } catch (const json::parse_error& e) {
-    // Turn the byte offset into line:column.
-    size_t byte = std::min<size_t>(e.byte, text.size());
-    int line = 1, column = 1;
-    for (size_t i = 0; i + 1 < byte; ++i) {
-      if (text[i] == '\n') {
-        ++line;
-        column = 1;
-      } else {
-        ++column;
+    if (e.byte < after_placeholder) malformed(text, source, e.byte, e.what());
+    if (in_nodes) nodes_malformed();
+    // After the array: nlohmann's message counts lines and columns, so parse a copy of the
+    // text with the array blanked (its line breaks kept), which fails at the same place.
+    std::string blanked = text;
+    std::replace_if(blanked.begin() + static_cast<std::ptrdiff_t>(span->begin) + 1,
+                    blanked.begin() + static_cast<std::ptrdiff_t>(span->end) - 1, [](char c) { return c != '\n'; }, ' ');
+    try {
+      [[maybe_unused]] json parsed = json::parse(blanked);
+    } catch (const json::parse_error& again) {
+      malformed(text, source, again.byte, again.what());
+    }
+    throw std::logic_error("parse_scene: the blanked scene text parsed where the compacted one failed");
+  } catch (const json::exception& e) {  // a number that overflows a double: before the array or after it?
+    if (in_nodes) {
+      try {
+        [[maybe_unused]] json parsed = json::parse(text.substr(0, span->begin) + "[]");
+      } catch (const json::parse_error&) {  // the text before the array is fine as far as it goes
+        nodes_malformed();
+      } catch (const json::exception&) {
       }
     }
-    std::string what = e.what();
-    auto pos = what.find("parse error");
-    fail(source, ":", line, ":", column, ": malformed JSON: ", pos == std::string::npos ? what : what.substr(pos));
-  } catch (const json::exception& e) {  // e.g. a number that overflows a double
     fail(source, ": malformed JSON: ", e.what());
   }
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& text, const std::string& source)
+{
+  const std::optional<NodeArraySpan> span = scan_scene_text(text, source);
+  std::optional<NodeArray> inline_nodes;
+  if (span) inline_nodes = parse_node_array(text, *span);
+  json doc = parse_document(text, source, span, inline_nodes);
   Where top{source, ""};
   check_keys(doc, top, {"camera", "field", "nodes", "nodes_file", "lights", "material", "background", "render"});
   Scene scene;
@@ -326,7 +354,7 @@ Scene parse_scene(const std::string& text, const std::string& source)
   if (doc.contains("camera")) parse_camera(doc["camera"], top.at("camera"), scene.camera);
   if (doc.contains("field")) parse_field(doc["field"], top.at("field"), scene.field);
   if (!doc.contains("nodes") && !has_file) bad(top.at("nodes"), "missing (an empty list [] renders the background)");
-  if (doc.contains("nodes")) parse_nodes(doc["nodes"], top.at("nodes"), scene.nodes);
+  if (doc.contains("nodes")) parse_nodes(doc["nodes"], top.at("nodes"), inline_nodes, scene.nodes);
   if (!scene.nodes.empty()) scene.velocity_source = source + ": nodes (given inline, without velocities)";
   if (has_file) parse_nodes_file(doc["nodes_file"], top.at("nodes_file"), scene);
   if (!doc.contains("camera")) {  // nodes_file without a camera: one that frames the nodes
@@ -448,10 +476,20 @@ Scene load_scene(const std::string& path)
 {
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path, ": cannot open the scene file");
-  std::ostringstream text;
-  text << in.rdbuf();
+  // Straight into the string when the size is known (a large scene is read once, not copied);
+  // then, and for pipes, in chunks to the end.
+  std::string text;
+  std::error_code ec;
+  if (auto size = std::filesystem::file_size(path, ec); !ec && size > 0) {
+    text.resize(size);
+    in.read(text.data(), static_cast<std::streamsize>(size));
+    text.resize(static_cast<size_t>(in.gcount()));
+  }
+  std::vector<char> chunk(1 << 16);
+  while (in && (in.read(chunk.data(), static_cast<std::streamsize>(chunk.size())) || in.gcount() > 0))
+    text.append(chunk.data(), static_cast<size_t>(in.gcount()));
   if (in.bad()) fail(path, ": read error");
-  return parse_scene(text.str(), path);
+  return parse_scene(text, path);
 }
 
 }  // namespace bc

@@ -21,6 +21,7 @@ set(BLOBCAST_FUZZ_MALLOC_LIMIT_MB 512 CACHE STRING "libFuzzer -malloc_limit_mb")
 set(SAN -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all)
 add_library(blobcast_parsers_fuzz STATIC
   ${CMAKE_SOURCE_DIR}/host/scene/scene.cpp
+  ${CMAKE_SOURCE_DIR}/host/scene/node_array.cpp
   ${CMAKE_SOURCE_DIR}/host/scene/camera_framing.cpp
   ${CMAKE_SOURCE_DIR}/host/io/particle_reader.cpp
   ${CMAKE_SOURCE_DIR}/host/io/ply_file.cpp
