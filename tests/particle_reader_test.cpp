@@ -296,6 +296,98 @@ TEST(ParticleReader, CsvRoundTrip)
   EXPECT_TRUE(p.radius.empty());
 }
 
+// Every binary value type, in every byte order the format allows, reads back exactly: random
+// bit patterns (floats: finite ones, subnormals and -0 among them), a few thousand values.
+template <typename T>
+std::vector<T> random_values(size_t n, uint64_t seed)
+{
+  std::mt19937_64 rng(seed);
+  std::vector<T> v;
+  while (v.size() < n) {
+    uint64_t bits = rng();
+    if constexpr (std::is_floating_point_v<T>) {
+      using U = std::conditional_t<sizeof(T) == 4, uint32_t, uint64_t>;
+      T x = std::bit_cast<T>(static_cast<U>(v.size() % 7 == 0 ? bits & 0x800fffff : bits));  // some subnormals
+      if (std::isfinite(x)) v.push_back(x);
+    } else {
+      v.push_back(static_cast<T>(bits));
+    }
+  }
+  v[0] = std::numeric_limits<T>::lowest();
+  v[1] = std::numeric_limits<T>::max();
+  return v;
+}
+
+template <typename T>
+void expect_exact(const ParticleSet& p, const std::vector<T>& v, const std::string& what)
+{
+  ASSERT_EQ(p.positions.size(), v.size() / 3) << what;
+  for (size_t i = 0; i < p.positions.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      double want = static_cast<double>(v[3 * i + k]);
+      ASSERT_EQ(std::memcmp(&p.positions[i][k], &want, sizeof want), 0)
+          << what << ": particle " << i << "[" << k << "] = " << p.positions[i][k] << ", wrote " << want;
+    }
+}
+
+template <typename T>
+void round_trip_type(const fs::path& d, const char* vtk_name, const char* ply_name)
+{
+  const std::vector<T> v = random_values<T>(3 * 1500, sizeof(T) * 31 + std::is_signed_v<T>);
+  std::string vtk = std::string("# vtk DataFile Version 3.0\ntypes\nBINARY\nDATASET POLYDATA\nPOINTS ") +
+                    std::to_string(v.size() / 3) + " " + vtk_name + "\n";
+  for (T x : v) be<T>(vtk, x);
+  expect_exact(read_particles(write(d, std::string("types_") + vtk_name + ".vtk", vtk + "\n")), v, vtk_name);
+  for (bool big : {false, true}) {
+    std::string ply = std::string("ply\nformat ") + (big ? "binary_big_endian" : "binary_little_endian") +
+                      " 1.0\nelement vertex " + std::to_string(v.size() / 3) + "\nproperty " + ply_name + " x\nproperty " +
+                      ply_name + " y\nproperty " + ply_name + " z\nend_header\n";
+    for (T x : v) put<T>(ply, x, big);
+    std::string name = std::string("types_") + ply_name + (big ? "_be" : "_le") + ".ply";
+    expect_exact(read_particles(write(d, name, ply)), v, name);
+  }
+}
+
+TEST(ParticleReader, EveryBinaryTypeRoundTripsExactly)
+{
+  fs::path d = test_dir();
+  round_trip_type<int8_t>(d, "char", "char");
+  round_trip_type<uint8_t>(d, "unsigned_char", "uchar");
+  round_trip_type<int16_t>(d, "short", "short");
+  round_trip_type<uint16_t>(d, "unsigned_short", "ushort");
+  round_trip_type<int32_t>(d, "int", "int");
+  round_trip_type<uint32_t>(d, "unsigned_int", "uint");
+  round_trip_type<float>(d, "float", "float");
+  round_trip_type<double>(d, "double", "double");
+  // VTK's 64-bit integers (PLY has none); their doubles round as static_cast does.
+  const std::vector<int64_t> i64 = random_values<int64_t>(300, 5);
+  const std::vector<uint64_t> u64 = random_values<uint64_t>(300, 6);
+  for (const auto& [name, body] : {std::pair{"long", [&] { std::string s; for (int64_t x : i64) be(s, x); return s; }()},
+                                   std::pair{"unsigned_long", [&] { std::string s; for (uint64_t x : u64) be(s, x); return s; }()}}) {
+    std::string vtk = std::string("# vtk DataFile Version 3.0\nt\nBINARY\nDATASET POLYDATA\nPOINTS 100 ") + name + "\n" + body + "\n";
+    ParticleSet p = read_particles(write(d, std::string("types_") + name + ".vtk", vtk));
+    if (std::string(name) == "long") expect_exact(p, i64, name);
+    else expect_exact(p, u64, name);
+  }
+  // Radius, strength and velocity arrays decode through the same loops.
+  std::string vtk = "# vtk DataFile Version 3.0\nt\nBINARY\nDATASET POLYDATA\nPOINTS 2 float\n";
+  for (float x : {1.f, 2.f, 3.f, 4.f, 5.f, 6.f}) be(vtk, x);
+  vtk += "\nPOINT_DATA 2\nSCALARS radius double 1\nLOOKUP_TABLE default\n";
+  be(vtk, 0.1), be(vtk, 1e-300);
+  vtk += "\nSCALARS strength short 1\nLOOKUP_TABLE default\n";
+  be<int16_t>(vtk, -7), be<int16_t>(vtk, 32767);
+  vtk += "\nVECTORS velocity unsigned_char\n";
+  for (uint8_t x : {1, 2, 3, 253, 254, 255}) be(vtk, x);
+  ParticleSet p = read_particles(write(d, "attributes.vtk", vtk + "\n"));
+  ASSERT_EQ(p.radius.size(), 2u);
+  EXPECT_EQ(p.radius[0], 0.1);
+  EXPECT_EQ(p.radius[1], 1e-300);
+  EXPECT_EQ(p.strength, (std::vector<double>{-7, 32767}));
+  ASSERT_EQ(p.velocity.size(), 2u);
+  EXPECT_EQ(p.velocity[1], glm::dvec3(253, 254, 255));
+  EXPECT_EQ(p.positions[1], glm::dvec3(4, 5, 6));
+}
+
 // The PLY layer on its own, as a mesh reader will use it: elements, properties, face lists.
 TEST(ParticleReader, PlyFileGivesElementsAndFaceLists)
 {

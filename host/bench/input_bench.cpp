@@ -1,5 +1,6 @@
 #include "bench/input_bench.h"
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <bit>
@@ -26,6 +27,29 @@ namespace fs = std::filesystem;
 double seconds_since(std::chrono::steady_clock::time_point t0)
 {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double process_cpu_seconds()
+{
+  rusage r{};
+  getrusage(RUSAGE_SELF, &r);
+  return r.ru_utime.tv_sec + r.ru_stime.tv_sec + 1e-6 * (r.ru_utime.tv_usec + r.ru_stime.tv_usec);
+}
+
+// Runs read() `repeats` times, keeping the fastest wall time and the least CPU time in `row`;
+// check() gets each result, untimed (as is freeing it).
+template <typename Read, typename Check>
+void time_reads(int repeats, InputBenchRow& row, Read read, Check check)
+{
+  row.seconds = row.cpu_seconds = 1e30;
+  for (int r = 0; r < repeats; ++r) {
+    double cpu0 = process_cpu_seconds();
+    auto t0 = std::chrono::steady_clock::now();
+    auto result = read();
+    row.seconds = std::min(row.seconds, seconds_since(t0));
+    row.cpu_seconds = std::min(row.cpu_seconds, process_cpu_seconds() - cpu0);
+    check(result);
+  }
 }
 
 // The particles every particle file holds, in float32 as the files store them.
@@ -221,18 +245,15 @@ std::vector<InputBenchRow> run_input_bench(const InputBenchOptions& opt, bool lo
 
   std::vector<InputBenchRow> rows;
   auto time_scene = [&](const GeneratedFile& f, const Scene* exact) {
-    InputBenchRow row{f.label, f.items, fs::file_size(f.path), 1e30, 0};
-    for (int r = 0; r < opt.repeats; ++r) {
-      auto t0 = std::chrono::steady_clock::now();
-      Scene s = load_scene(f.path);
-      row.seconds = std::min(row.seconds, seconds_since(t0));
+    InputBenchRow row{f.label, f.items, fs::file_size(f.path)};
+    time_reads(opt.repeats, row, [&] { return load_scene(f.path); }, [&](const Scene& s) {
       if (s.nodes.size() != f.items) fail(f.path, ": read ", s.nodes.size(), " nodes, wrote ", f.items);
       if (exact)
         for (size_t i = 0; i < s.nodes.size(); ++i)
           if (s.nodes[i].centre != exact->nodes[i].centre || s.nodes[i].radius != exact->nodes[i].radius ||
               s.nodes[i].strength != exact->nodes[i].strength)
             fail(f.path, ": nodes[", i, "] differs from the node written");
-    }
+    });
     if (log) std::printf("bench input: %s: %.3f s\n", f.label.c_str(), row.seconds);
     rows.push_back(row);
   };
@@ -265,19 +286,15 @@ std::vector<InputBenchRow> run_input_bench(const InputBenchOptions& opt, bool lo
     add("particles.ply", "PLY binary_little_endian, float32 x y z vx vy vz radius", ply_file, true);
     add("particles.xyz", "XYZ, raw float32 x y z", xyz_file, false);
     for (const auto& [f, attributes] : files) {
-      InputBenchRow row{f.label, f.items, fs::file_size(f.path), 1e30, 1e30};
-      for (int r = 0; r < opt.repeats; ++r) {
-        auto t1 = std::chrono::steady_clock::now();
-        ParticleSet got = read_particles(f.path);
-        row.seconds = std::min(row.seconds, seconds_since(t1));
-        check_particles(got, p, attributes);
-      }
-      std::string bytes = read_bytes(f.path);
-      for (int r = 0; r < opt.repeats; ++r) {
-        auto t1 = std::chrono::steady_clock::now();
-        ParticleSet got = parse_particles(bytes, f.path);
-        row.parse_seconds = std::min(row.parse_seconds, seconds_since(t1));
-      }
+      InputBenchRow row{f.label, f.items, fs::file_size(f.path)};
+      const std::string& path = f.path;
+      const bool has_attributes = attributes;
+      auto check = [&](const ParticleSet& got) { check_particles(got, p, has_attributes); };
+      time_reads(opt.repeats, row, [&] { return read_particles(path); }, check);
+      std::string bytes = read_bytes(path);
+      InputBenchRow parse = row;
+      time_reads(opt.repeats, parse, [&] { return parse_particles(bytes, path); }, check);
+      row.parse_seconds = parse.seconds;
       if (log) std::printf("bench input: %s: %.3f s\n", f.label.c_str(), row.seconds);
       rows.push_back(row);
     }
@@ -287,9 +304,11 @@ std::vector<InputBenchRow> run_input_bench(const InputBenchOptions& opt, bool lo
 
 void print_input_bench_table(const std::vector<InputBenchRow>& rows)
 {
-  std::printf("| file | items | MB | read s | read MB/s | parse only MB/s |\n| --- | ---: | ---: | ---: | ---: | ---: |\n");
+  std::printf("| file | items | MB | read s | read MB/s | CPU s | MB per CPU s | parse only MB/s |\n"
+              "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
   for (const InputBenchRow& r : rows) {
-    std::printf("| %s | %zu | %.1f | %.3f | %.0f | ", r.file.c_str(), r.items, r.bytes / 1e6, r.seconds, r.mb_per_s());
+    std::printf("| %s | %zu | %.1f | %.3f | %.0f | %.3f | %.0f | ", r.file.c_str(), r.items, r.bytes / 1e6, r.seconds,
+                r.mb_per_s(), r.cpu_seconds, r.mb_per_cpu_s());
     if (r.parse_seconds > 0) std::printf("%.0f |\n", r.parse_mb_per_s());
     else std::printf("– |\n");
   }

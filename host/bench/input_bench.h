@@ -22,9 +22,12 @@ struct InputBenchRow {
   std::string file;    // what was read (format and layout)
   size_t items = 0;    // nodes or particles read back
   uint64_t bytes = 0;  // file size
-  double seconds = 0;  // fastest whole read: open, read, parse, check
+  double seconds = 0;      // fastest whole read: open, read, parse, check (wall clock)
+  double cpu_seconds = 0;  // the least process CPU time (user + system) of a whole read: what
+                           // a machine shared with other jobs does not inflate
   double parse_seconds = 0;  // particle files: fastest parse of the bytes already in memory (0 for scenes)
   double mb_per_s() const { return seconds > 0 ? bytes / seconds / 1e6 : 0; }
+  double mb_per_cpu_s() const { return cpu_seconds > 0 ? bytes / cpu_seconds / 1e6 : 0; }
   double parse_mb_per_s() const { return parse_seconds > 0 ? bytes / parse_seconds / 1e6 : 0; }
 };
 

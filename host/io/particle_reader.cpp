@@ -81,23 +81,40 @@ Attr attribute_of(std::string_view name)
 
 bool finite3(const glm::dvec3& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
 
+// The checks run once per value of large files: the test inline, the message out of line.
+[[noreturn, gnu::noinline, gnu::cold]] void bad_position(const std::string& src, const std::string& where, size_t i,
+                                                         const glm::dvec3& p)
+{
+  fail(src, ": ", where, ": particle ", i, ": position (", p.x, ", ", p.y, ", ", p.z, ") is not finite (NaN or inf)");
+}
+
+[[noreturn, gnu::noinline, gnu::cold]] void bad_radius(const std::string& src, const std::string& where, size_t i, double r)
+{
+  fail(src, ": ", where, ": particle ", i, ": radius ", r, " must be finite and > 0");
+}
+
+[[noreturn, gnu::noinline, gnu::cold]] void bad_strength(const std::string& src, const std::string& where, size_t i,
+                                                         double s)
+{
+  fail(src, ": ", where, ": particle ", i, ": strength ", s, " is not finite");
+}
+
 template <typename Where>
 void check_position(const std::string& src, size_t i, const glm::dvec3& p, Where where)
 {
-  if (!finite3(p))
-    fail(src, ": ", where(), ": particle ", i, ": position (", p.x, ", ", p.y, ", ", p.z, ") is not finite (NaN or inf)");
+  if (!finite3(p)) [[unlikely]] bad_position(src, where(), i, p);
 }
 
 template <typename Where>
 void check_radius(const std::string& src, size_t i, double r, Where where)
 {
-  if (!std::isfinite(r) || !(r > 0)) fail(src, ": ", where(), ": particle ", i, ": radius ", r, " must be finite and > 0");
+  if (!std::isfinite(r) || !(r > 0)) [[unlikely]] bad_radius(src, where(), i, r);
 }
 
 template <typename Where>
 void check_strength(const std::string& src, size_t i, double s, Where where)
 {
-  if (!std::isfinite(s)) fail(src, ": ", where(), ": particle ", i, ": strength ", s, " is not finite");
+  if (!std::isfinite(s)) [[unlikely]] bad_strength(src, where(), i, s);
 }
 
 void check_count(const std::string& src, const std::string& where, uint64_t n)
@@ -294,6 +311,24 @@ class VtkReader {
     }
   }
 
+  // Reads n (x, y, z) triples; sink(index, triple, offset of its first value).
+  template <typename Sink>
+  void read_triples(VType t, uint64_t n, const std::string& what, Sink sink)
+  {
+    glm::dvec3 v(0);
+    int k = 0;
+    size_t first = 0;
+    uint64_t index = 0;
+    read_values(t, 3 * n, what, [&](uint64_t, double x, size_t off) {
+      if (k == 0) first = off;
+      v[k] = x;
+      if (++k == 3) {
+        sink(index++, v, first);
+        k = 0;
+      }
+    });
+  }
+
   void skip_values(VType t, uint64_t n, const std::string& what)
   {
     read_values(t, n, what, [](uint64_t, double, size_t) {});
@@ -323,7 +358,7 @@ class VtkReader {
     check_fits(t, components * tuples, what);
     if (a == Attr::Velocity) {
       out_.velocity.resize(npoints_);
-      read_values(t, 3 * tuples, what, [&](uint64_t i, double v, size_t) { out_.velocity[i / 3][i % 3] = v; });
+      read_triples(t, tuples, what, [&](uint64_t i, const glm::dvec3& v, size_t) { out_.velocity[i] = v; });
     } else if (a == Attr::Radius) {
       out_.radius.resize(npoints_);
       read_values(t, tuples, what, [&](uint64_t i, double v, size_t off) {
@@ -382,12 +417,9 @@ class VtkReader {
       npoints_ = n;
       have_points_ = true;
       out_.positions.resize(n);
-      size_t first = pos_;
-      read_values(ty, 3 * n, "POINTS", [&](uint64_t i, double v, size_t off) {
-        if (i % 3 == 0) first = off;
-        glm::dvec3& p = out_.positions[i / 3];
-        p[i % 3] = v;
-        if (i % 3 == 2) check_position(src_, i / 3, p, [&] { return at(first); });
+      read_triples(ty, n, "POINTS", [&](uint64_t i, const glm::dvec3& p, size_t off) {
+        check_position(src_, i, p, [&] { return at(off); });
+        out_.positions[i] = p;
       });
     } else if (kw == "CELLS" || kw == "VERTICES" || kw == "LINES" || kw == "POLYGONS" || kw == "TRIANGLE_STRIPS") {
       if (!have_dataset_) bad(line_start_, kw, " before the DATASET line");

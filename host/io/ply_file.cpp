@@ -214,9 +214,14 @@ void BodyReader::bad_here(const std::string& cause) const { fail(source_, ": ", 
 
 void BodyReader::need_bytes(uint64_t n, const Element& e) const
 {
-  if (n > data_.size() - pos_)
-    bad_here("truncated: element '" + e.name + "' needs " + std::to_string(n) + " more bytes, only " +
-             std::to_string(data_.size() - pos_) + " left");
+  if (n > data_.size() - pos_) [[unlikely]]
+    truncated(n, e);
+}
+
+void BodyReader::truncated(uint64_t n, const Element& e) const
+{
+  bad_here("truncated: element '" + e.name + "' needs " + std::to_string(n) + " more bytes, only " +
+           std::to_string(data_.size() - pos_) + " left");
 }
 
 double BodyReader::binary_value(Type t, size_t at) const
@@ -307,7 +312,7 @@ void BodyReader::read_row(const Element& e, double* scalars, std::vector<std::ve
   row_start_ = pos_;
   for (size_t p = 0; p < e.properties.size(); ++p) {
     const Property& prop = e.properties[p];
-    if (!prop.is_list()) {
+    if (!prop.is_list()) {  // the common case, once per value of a large file: all inline
       need_bytes(type_size(prop.type), e);
       scalars[p] = binary_value(prop.type, pos_);
       pos_ += type_size(prop.type);

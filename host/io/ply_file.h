@@ -71,8 +71,9 @@ class BodyReader {
 
  private:
   [[noreturn]] void bad_here(const std::string& cause) const;
-  double binary_value(Type t, size_t at) const;
-  void need_bytes(uint64_t n, const Element& e) const;
+  [[gnu::always_inline]] inline double binary_value(Type t, size_t at) const;
+  [[gnu::always_inline]] inline void need_bytes(uint64_t n, const Element& e) const;
+  [[noreturn, gnu::noinline, gnu::cold]] void truncated(uint64_t n, const Element& e) const;
   bool next_ascii_line();
 
   const std::string& data_;

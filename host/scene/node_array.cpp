@@ -55,6 +55,9 @@ class NodeArrayParser {
 
   void parse(NodeArray& out)
   {
+    // A node takes at least 10 bytes ("[0,0,0,1],"): room for all without regrowing (pages
+    // beyond those filled are never touched).
+    out.nodes.reserve(std::min<size_t>((t_.size() - i_) / 10 + 1, kMaxNodes));
     ++i_;  // '['
     skip_space();
     if (peek() == ']') {
@@ -205,13 +208,15 @@ class NodeArrayParser {
   }
 
   // A JSON number (the grammar checked here, as from_chars is more lenient), converted.
+  void digits()
+  {
+    if (!is_digit(peek())) malformed("invalid number: expected a digit, got " + next_shown());
+    while (is_digit(peek())) ++i_;
+  }
+
   double number()
   {
     const size_t begin = i_;
-    auto digits = [&] {
-      if (!is_digit(peek())) malformed("invalid number: expected a digit, got " + next_shown());
-      while (is_digit(peek())) ++i_;
-    };
     if (peek() == '-') ++i_;
     if (peek() == '0') ++i_;
     else digits();
