@@ -4,6 +4,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <charconv>
 #include <cmath>
@@ -162,15 +163,19 @@ int vtk_size(VType t)
   return 0;
 }
 
-// Calls sink(i, value, offset) for the n big-endian values of type t from data + offset: one
-// loop per type, so that a large binary array decodes without a type switch per value.
-template <typename Sink>
-void for_each_vtk_value(VType t, const char* data, size_t offset, uint64_t n, Sink&& sink)
+// Calls sink(i, tuple, offset) for the n big-endian K-tuples of type t from data + offset:
+// one loop per type, so that a large binary array decodes without a type switch per value.
+template <int K, typename Sink>
+void for_each_vtk_tuple(VType t, const char* data, size_t offset, uint64_t n, Sink&& sink)
 {
   auto decode = [&](auto type) {
     using T = decltype(type);
     const char* p = data + offset;
-    for (uint64_t i = 0; i < n; ++i) sink(i, static_cast<double>(load_bytes<T>(p + i * sizeof(T), true)), offset + i * sizeof(T));
+    std::array<double, K> v;
+    for (uint64_t i = 0; i < n; ++i, p += K * sizeof(T)) {
+      for (int k = 0; k < K; ++k) v[k] = static_cast<double>(load_bytes<T>(p + k * sizeof(T), true));
+      sink(i, v, offset + i * K * sizeof(T));
+    }
   };
   switch (t) {
     case VType::I8: return decode(int8_t{});
@@ -285,47 +290,49 @@ class VtkReader {
     }
   }
 
+  // Reads n tuples of K values; sink(index, tuple, offset of its first value).
+  template <int K, typename Sink>
+  void read_tuples(VType t, uint64_t n, const std::string& what, Sink sink)
+  {
+    check_fits(t, K * n, what);
+    if (binary_) {
+      if (t == VType::Bit) {
+        pos_ += (K * n + 7) / 8;
+        return;
+      }
+      for_each_vtk_tuple<K>(t, d_.data(), pos_, n, sink);
+      pos_ += K * n * vtk_size(t);
+      return;
+    }
+    std::array<double, K> v;
+    for (uint64_t i = 0; i < n; ++i) {
+      size_t first = pos_;
+      for (int k = 0; k < K; ++k) {
+        while (pos_ < d_.size() && is_space(d_[pos_])) ++pos_;
+        if (pos_ >= d_.size()) bad(pos_, "truncated: ", what, ": expected ", K * n, " values, found ", K * i + k);
+        size_t start = pos_;
+        if (k == 0) first = start;
+        while (pos_ < d_.size() && !is_space(d_[pos_])) ++pos_;
+        std::string_view tok(d_.data() + start, pos_ - start);
+        if (!parse_number(tok, v[k])) bad(start, what, ": ", printable(tok), " is not a number");
+      }
+      sink(i, v, first);
+    }
+  }
+
   // Reads n values; sink(index, value, offset of the value).
   template <typename Sink>
   void read_values(VType t, uint64_t n, const std::string& what, Sink sink)
   {
-    check_fits(t, n, what);
-    if (binary_) {
-      if (t == VType::Bit) {
-        pos_ += (n + 7) / 8;
-        return;
-      }
-      for_each_vtk_value(t, d_.data(), pos_, n, sink);
-      pos_ += n * vtk_size(t);
-      return;
-    }
-    for (uint64_t i = 0; i < n; ++i) {
-      while (pos_ < d_.size() && is_space(d_[pos_])) ++pos_;
-      if (pos_ >= d_.size()) bad(pos_, "truncated: ", what, ": expected ", n, " values, found ", i);
-      size_t start = pos_;
-      while (pos_ < d_.size() && !is_space(d_[pos_])) ++pos_;
-      double v;
-      std::string_view tok(d_.data() + start, pos_ - start);
-      if (!parse_number(tok, v)) bad(start, what, ": ", printable(tok), " is not a number");
-      sink(i, v, start);
-    }
+    read_tuples<1>(t, n, what, [&](uint64_t i, const std::array<double, 1>& v, size_t off) { sink(i, v[0], off); });
   }
 
   // Reads n (x, y, z) triples; sink(index, triple, offset of its first value).
   template <typename Sink>
   void read_triples(VType t, uint64_t n, const std::string& what, Sink sink)
   {
-    glm::dvec3 v(0);
-    int k = 0;
-    size_t first = 0;
-    uint64_t index = 0;
-    read_values(t, 3 * n, what, [&](uint64_t, double x, size_t off) {
-      if (k == 0) first = off;
-      v[k] = x;
-      if (++k == 3) {
-        sink(index++, v, first);
-        k = 0;
-      }
+    read_tuples<3>(t, n, what, [&](uint64_t i, const std::array<double, 3>& v, size_t off) {
+      sink(i, glm::dvec3(v[0], v[1], v[2]), off);
     });
   }
 
