@@ -310,9 +310,22 @@ void BodyReader::read_row(const Element& e, double* scalars, std::vector<std::ve
     return;
   }
   row_start_ = pos_;
+  if (fixed_row_element_ != &e) {
+    fixed_row_element_ = &e;
+    fixed_row_bytes_ = e.has_lists() ? 0 : e.min_row_bytes();
+  }
+  if (fixed_row_bytes_ > 0 && fixed_row_bytes_ <= data_.size() - pos_) {  // no lists: one bounds check a row
+    for (size_t p = 0; p < e.properties.size(); ++p) {
+      const Type t = e.properties[p].type;
+      scalars[p] = binary_value(t, pos_);
+      pos_ += type_size(t);
+    }
+    return;
+  }
+  // Lists, or a row cut short (the loop names where it ends).
   for (size_t p = 0; p < e.properties.size(); ++p) {
     const Property& prop = e.properties[p];
-    if (!prop.is_list()) {  // the common case, once per value of a large file: all inline
+    if (!prop.is_list()) {
       need_bytes(type_size(prop.type), e);
       scalars[p] = binary_value(prop.type, pos_);
       pos_ += type_size(prop.type);

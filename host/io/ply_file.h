@@ -84,6 +84,8 @@ class BodyReader {
   int line_;      // ASCII: the line of the current row
   int row_line_;  // ASCII: the line of the last row read
   std::vector<double> tokens_;  // ASCII: the values of the current line
+  const Element* fixed_row_element_ = nullptr;  // binary: the element of the last row read,
+  uint64_t fixed_row_bytes_ = 0;                // and its row size when it has no lists (else 0)
 };
 
 }  // namespace bc::ply
