@@ -66,16 +66,7 @@ class NodeArrayParser {
       for (size_t index = 0;; ++index) {
         element(out, index);
         out.count = index + 1;
-        skip_space();
-        if (peek() == ',') {
-          ++i_;
-          skip_space();
-        } else if (peek() == ']') {
-          ++i_;
-          break;
-        } else {
-          malformed("expected ',' or ']' after the node, got " + next_shown());
-        }
+        if (!another(']', "the node")) break;
       }
     }
     if (i_ != t_.size()) throw std::logic_error("parse_node_array: the array ends before the span found by the scan");
@@ -87,6 +78,21 @@ class NodeArrayParser {
   void skip_space()
   {
     while (i_ < t_.size() && is_space(t_[i_])) ++i_;
+  }
+
+  // After an item of an array or object: true at a ',' (and the next item's start), false
+  // past the closing bracket.
+  bool another(char close, const char* item)
+  {
+    skip_space();
+    if (peek() == ',') {
+      ++i_;
+      skip_space();
+      return true;
+    }
+    if (peek() != close) malformed(std::string("expected ',' or '") + close + "' after " + item + ", got " + next_shown());
+    ++i_;
+    return false;
   }
 
   [[noreturn]] void malformed(const std::string& cause) const
@@ -129,16 +135,9 @@ class NodeArrayParser {
         if (c == '-' || is_digit(c)) x = number();
         else ty = value();
         if (k < 5) v[k] = x, type[k] = ty;
-        skip_space();
-        if (peek() == ',') {
-          ++i_;
-          skip_space();
-        } else if (peek() == ']') {
-          ++i_;
+        if (!another(']', "the value")) {
           ++k;
           break;
-        } else {
-          malformed("expected ',' or ']' after the value, got " + next_shown());
         }
       }
     }
@@ -173,16 +172,7 @@ class NodeArrayParser {
             skip_space();
           }
           value();
-          skip_space();
-          if (peek() == ',') {
-            ++i_;
-            skip_space();
-          } else if (peek() == close) {
-            ++i_;
-            return c == '[' ? "array" : "object";
-          } else {
-            malformed(std::string("expected ',' or '") + close + "', got " + next_shown());
-          }
+          if (!another(close, "the value")) return c == '[' ? "array" : "object";
         }
       }
       case '"': string(); return "string";

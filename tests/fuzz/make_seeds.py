@@ -42,6 +42,13 @@ put("scene", "nodes_file.json", '{"camera": {"position": [0, 0, 9], "look_at": [
 put("scene", "escapes.json", '{"camera": {"position": [0, 0, 5], "look_at": [0, 0, 0]},\n'
     ' "field": {"kernel": "po\\u006cy6"}, "nodes": [[0e0, -0.0, 1E-2, 1.5e+0]]}')
 
+# The nodes array is parsed on its own (host/scene/node_array.cpp): numbers in every JSON
+# spelling and spacing, a later duplicate key (escaped).
+put("scene", "node_numbers.json", '{"camera": {"position": [0, 0, 9], "look_at": [0, 0, 0]}, "nodes": [\n'
+    ' [-0, 4.9e-324, 1e-400, 2.5E+1, 123456789012345678], [0.5,\t-1e2 ,3\r,1]]}')
+put("scene", "duplicate_nodes.json", '{"camera": {"position": [0, 0, 9], "look_at": [0, 0, 0]}, "nodes": [[9, 9, 9, 9]],'
+    ' "nod\\u0065s": [[1, 2, 3, 0.5]]}')
+
 # ---- VTK -----------------------------------------------------------------------------------
 def num(v):
     return repr(float(v))
