@@ -322,6 +322,8 @@ json parse_document(const std::string& text, const std::string& source, const st
       [[maybe_unused]] json parsed = json::parse(blanked);
     } catch (const json::parse_error& again) {
       malformed(text, source, again.byte, again.what());
+    } catch (const json::exception& again) {
+      fail(source, ": malformed JSON: ", again.what());
     }
     throw std::logic_error("parse_scene: the blanked scene text parsed where the compacted one failed");
   } catch (const json::exception& e) {  // a number that overflows a double: before the array or after it?
