@@ -66,6 +66,7 @@ add_library(blobcast_core_objects OBJECT
   host/core/shared_types_check.cpp
   host/core/module_loader.cpp
   host/scene/scene.cpp
+  host/scene/node_array.cpp
   host/cl/cl_runtime.cpp
   host/render/frame_setup.cpp
   host/render/renderer.cpp
@@ -102,7 +103,8 @@ add_library(blobcast_bench_objects OBJECT
   host/bench/stress_corpus.cpp
   host/bench/tradeoff.cpp
   host/bench/scale_bench.cpp host/bench/povray_peer.cpp
-  host/bench/throughput_bench.cpp host/bench/native_term_loops.cpp)
+  host/bench/throughput_bench.cpp host/bench/native_term_loops.cpp
+  host/bench/input_bench.cpp)
 # The native yardstick of `bench throughput`: built for this machine, as the issue's native loop.
 set_source_files_properties(host/bench/native_term_loops.cpp PROPERTIES COMPILE_OPTIONS "-O3;-march=native")
 target_link_libraries(blobcast_bench_objects PUBLIC blobcast_core_objects PkgConfig::OIIO)

@@ -4,6 +4,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <charconv>
 #include <cmath>
@@ -15,6 +16,7 @@
 #include <string_view>
 
 #include "core/error.h"
+#include "io/byte_order.h"
 #include "io/ply_file.h"
 
 namespace bc {
@@ -65,19 +67,6 @@ std::string printable(std::string_view s)
   return out + "'";
 }
 
-// ---- binary helpers --------------------------------------------------------------------
-
-template <typename T>
-T load(const char* p, bool big_endian)
-{
-  unsigned char b[sizeof(T)];
-  std::memcpy(b, p, sizeof(T));
-  if (big_endian != (std::endian::native == std::endian::big)) std::reverse(b, b + sizeof(T));
-  T v;
-  std::memcpy(&v, b, sizeof(T));
-  return v;
-}
-
 // ---- attribute names and checks --------------------------------------------------------
 
 enum class Attr { None, Radius, Strength, Velocity };
@@ -93,23 +82,40 @@ Attr attribute_of(std::string_view name)
 
 bool finite3(const glm::dvec3& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
 
+// The checks run once per value of large files: the test inline, the message out of line.
+[[noreturn, gnu::noinline, gnu::cold]] void bad_position(const std::string& src, const std::string& where, size_t i,
+                                                         const glm::dvec3& p)
+{
+  fail(src, ": ", where, ": particle ", i, ": position (", p.x, ", ", p.y, ", ", p.z, ") is not finite (NaN or inf)");
+}
+
+[[noreturn, gnu::noinline, gnu::cold]] void bad_radius(const std::string& src, const std::string& where, size_t i, double r)
+{
+  fail(src, ": ", where, ": particle ", i, ": radius ", r, " must be finite and > 0");
+}
+
+[[noreturn, gnu::noinline, gnu::cold]] void bad_strength(const std::string& src, const std::string& where, size_t i,
+                                                         double s)
+{
+  fail(src, ": ", where, ": particle ", i, ": strength ", s, " is not finite");
+}
+
 template <typename Where>
 void check_position(const std::string& src, size_t i, const glm::dvec3& p, Where where)
 {
-  if (!finite3(p))
-    fail(src, ": ", where(), ": particle ", i, ": position (", p.x, ", ", p.y, ", ", p.z, ") is not finite (NaN or inf)");
+  if (!finite3(p)) [[unlikely]] bad_position(src, where(), i, p);
 }
 
 template <typename Where>
 void check_radius(const std::string& src, size_t i, double r, Where where)
 {
-  if (!std::isfinite(r) || !(r > 0)) fail(src, ": ", where(), ": particle ", i, ": radius ", r, " must be finite and > 0");
+  if (!std::isfinite(r) || !(r > 0)) [[unlikely]] bad_radius(src, where(), i, r);
 }
 
 template <typename Where>
 void check_strength(const std::string& src, size_t i, double s, Where where)
 {
-  if (!std::isfinite(s)) fail(src, ": ", where(), ": particle ", i, ": strength ", s, " is not finite");
+  if (!std::isfinite(s)) [[unlikely]] bad_strength(src, where(), i, s);
 }
 
 void check_count(const std::string& src, const std::string& where, uint64_t n)
@@ -157,23 +163,34 @@ int vtk_size(VType t)
   return 0;
 }
 
-double vtk_value(VType t, const char* p)  // binary, big-endian
+// Calls sink(i, tuple, offset) for the n big-endian K-tuples of type t from data + offset:
+// one loop per type, so that a large binary array decodes without a type switch per value.
+template <int K, typename Sink>
+void for_each_vtk_tuple(VType t, const char* data, size_t offset, uint64_t n, Sink&& sink)
 {
+  auto decode = [&](auto type) {
+    using T = decltype(type);
+    const char* p = data + offset;
+    std::array<double, K> v;
+    for (uint64_t i = 0; i < n; ++i, p += K * sizeof(T)) {
+      for (int k = 0; k < K; ++k) v[k] = static_cast<double>(load_bytes<T>(p + k * sizeof(T), true));
+      sink(i, v, offset + i * K * sizeof(T));
+    }
+  };
   switch (t) {
-    case VType::I8: return static_cast<int8_t>(*p);
-    case VType::U8: return static_cast<uint8_t>(*p);
-    case VType::I16: return load<int16_t>(p, true);
-    case VType::U16: return load<uint16_t>(p, true);
-    case VType::I32: return load<int32_t>(p, true);
-    case VType::U32: return load<uint32_t>(p, true);
-    case VType::I64: return static_cast<double>(load<int64_t>(p, true));
-    case VType::U64: return static_cast<double>(load<uint64_t>(p, true));
-    case VType::F32: return load<float>(p, true);
-    case VType::F64: return load<double>(p, true);
+    case VType::I8: return decode(int8_t{});
+    case VType::U8: return decode(uint8_t{});
+    case VType::I16: return decode(int16_t{});
+    case VType::U16: return decode(uint16_t{});
+    case VType::I32: return decode(int32_t{});
+    case VType::U32: return decode(uint32_t{});
+    case VType::I64: return decode(int64_t{});
+    case VType::U64: return decode(uint64_t{});
+    case VType::F32: return decode(float{});
+    case VType::F64: return decode(double{});
     case VType::Bit:
-    case VType::None: break;
+    case VType::None: return;
   }
-  return 0;
 }
 
 class VtkReader {
@@ -273,31 +290,50 @@ class VtkReader {
     }
   }
 
+  // Reads n tuples of K values; sink(index, tuple, offset of its first value).
+  template <int K, typename Sink>
+  void read_tuples(VType t, uint64_t n, const std::string& what, Sink sink)
+  {
+    check_fits(t, K * n, what);
+    if (binary_) {
+      if (t == VType::Bit) {
+        pos_ += (K * n + 7) / 8;
+        return;
+      }
+      for_each_vtk_tuple<K>(t, d_.data(), pos_, n, sink);
+      pos_ += K * n * vtk_size(t);
+      return;
+    }
+    std::array<double, K> v;
+    for (uint64_t i = 0; i < n; ++i) {
+      size_t first = pos_;
+      for (int k = 0; k < K; ++k) {
+        while (pos_ < d_.size() && is_space(d_[pos_])) ++pos_;
+        if (pos_ >= d_.size()) bad(pos_, "truncated: ", what, ": expected ", K * n, " values, found ", K * i + k);
+        size_t start = pos_;
+        if (k == 0) first = start;
+        while (pos_ < d_.size() && !is_space(d_[pos_])) ++pos_;
+        std::string_view tok(d_.data() + start, pos_ - start);
+        if (!parse_number(tok, v[k])) bad(start, what, ": ", printable(tok), " is not a number");
+      }
+      sink(i, v, first);
+    }
+  }
+
   // Reads n values; sink(index, value, offset of the value).
   template <typename Sink>
   void read_values(VType t, uint64_t n, const std::string& what, Sink sink)
   {
-    check_fits(t, n, what);
-    if (binary_) {
-      if (t == VType::Bit) {
-        pos_ += (n + 7) / 8;
-        return;
-      }
-      int size = vtk_size(t);
-      for (uint64_t i = 0; i < n; ++i) sink(i, vtk_value(t, d_.data() + pos_ + i * size), pos_ + i * size);
-      pos_ += n * size;
-      return;
-    }
-    for (uint64_t i = 0; i < n; ++i) {
-      while (pos_ < d_.size() && is_space(d_[pos_])) ++pos_;
-      if (pos_ >= d_.size()) bad(pos_, "truncated: ", what, ": expected ", n, " values, found ", i);
-      size_t start = pos_;
-      while (pos_ < d_.size() && !is_space(d_[pos_])) ++pos_;
-      double v;
-      std::string_view tok(d_.data() + start, pos_ - start);
-      if (!parse_number(tok, v)) bad(start, what, ": ", printable(tok), " is not a number");
-      sink(i, v, start);
-    }
+    read_tuples<1>(t, n, what, [&](uint64_t i, const std::array<double, 1>& v, size_t off) { sink(i, v[0], off); });
+  }
+
+  // Reads n (x, y, z) triples; sink(index, triple, offset of its first value).
+  template <typename Sink>
+  void read_triples(VType t, uint64_t n, const std::string& what, Sink sink)
+  {
+    read_tuples<3>(t, n, what, [&](uint64_t i, const std::array<double, 3>& v, size_t off) {
+      sink(i, glm::dvec3(v[0], v[1], v[2]), off);
+    });
   }
 
   void skip_values(VType t, uint64_t n, const std::string& what)
@@ -329,7 +365,7 @@ class VtkReader {
     check_fits(t, components * tuples, what);
     if (a == Attr::Velocity) {
       out_.velocity.resize(npoints_);
-      read_values(t, 3 * tuples, what, [&](uint64_t i, double v, size_t) { out_.velocity[i / 3][i % 3] = v; });
+      read_triples(t, tuples, what, [&](uint64_t i, const glm::dvec3& v, size_t) { out_.velocity[i] = v; });
     } else if (a == Attr::Radius) {
       out_.radius.resize(npoints_);
       read_values(t, tuples, what, [&](uint64_t i, double v, size_t off) {
@@ -388,12 +424,9 @@ class VtkReader {
       npoints_ = n;
       have_points_ = true;
       out_.positions.resize(n);
-      size_t first = pos_;
-      read_values(ty, 3 * n, "POINTS", [&](uint64_t i, double v, size_t off) {
-        if (i % 3 == 0) first = off;
-        glm::dvec3& p = out_.positions[i / 3];
-        p[i % 3] = v;
-        if (i % 3 == 2) check_position(src_, i / 3, p, [&] { return at(first); });
+      read_triples(ty, n, "POINTS", [&](uint64_t i, const glm::dvec3& p, size_t off) {
+        check_position(src_, i, p, [&] { return at(off); });
+        out_.positions[i] = p;
       });
     } else if (kw == "CELLS" || kw == "VERTICES" || kw == "LINES" || kw == "POLYGONS" || kw == "TRIANGLE_STRIPS") {
       if (!have_dataset_) bad(line_start_, kw, " before the DATASET line");
@@ -588,14 +621,14 @@ class BgeoReader {
     }
     const char* v = need(4, 5, "the version");
     if (v[0] != 'V') bad(4, "unsupported BGEO version character ", printable(std::string_view(v, 1)), " (expected 'V')");
-    int32_t version = load<int32_t>(v + 1, true);
+    int32_t version = load_bytes<int32_t>(v + 1, true);
     if (version != 5) bad(5, "unsupported BGEO version ", version, " (expected 5)");
     const char* h = need(9, 32, "the header counts");
     static const char* names[8] = {"points", "primitives", "point groups", "primitive groups",
                                    "point attributes", "vertex attributes", "primitive attributes", "detail attributes"};
     int32_t counts[8];
     for (int i = 0; i < 8; ++i) {
-      counts[i] = load<int32_t>(h + 4 * i, true);
+      counts[i] = load_bytes<int32_t>(h + 4 * i, true);
       if (counts[i] < 0) bad(9 + 4 * i, "negative count of ", names[i], ": ", counts[i]);
     }
     const uint64_t npoints = static_cast<uint64_t>(counts[0]);
@@ -605,22 +638,22 @@ class BgeoReader {
     for (int32_t a = 0; a < counts[4]; ++a) {
       BgeoAttribute at;
       at.def_offset = off;
-      uint16_t len = load<uint16_t>(need(off, 2, "an attribute name length"), true);
+      uint16_t len = load_bytes<uint16_t>(need(off, 2, "an attribute name length"), true);
       at.name.assign(need(off + 2, len, "an attribute name"), len);
       off += 2 + len;
       const char* p = need(off, 6, "an attribute definition");
-      at.size = load<uint16_t>(p, true);
-      at.type = load<int32_t>(p + 2, true);
+      at.size = load_bytes<uint16_t>(p, true);
+      at.type = load_bytes<int32_t>(p + 2, true);
       off += 6;
       if (at.type == 0 || at.type == 1 || at.type == 5) {
         need(off, 4ull * at.size, "the attribute defaults");
         off += 4ull * at.size;
       } else if (at.type == 4) {  // indexed string: a table of strings, then an index per point
-        int32_t strings = load<int32_t>(need(off, 4, "a string table size"), true);
+        int32_t strings = load_bytes<int32_t>(need(off, 4, "a string table size"), true);
         if (strings < 0) bad(off, "attribute ", printable(at.name), ": negative string count ", strings);
         off += 4;
         for (int32_t s = 0; s < strings; ++s) {
-          uint16_t sl = load<uint16_t>(need(off, 2, "a string length"), true);
+          uint16_t sl = load_bytes<uint16_t>(need(off, 2, "a string length"), true);
           need(off + 2, sl, "a string");
           off += 2 + sl;
         }
@@ -671,20 +704,20 @@ class BgeoReader {
       uint64_t base = off + i * point_bytes;
       const char* p = d.data() + base;
       auto where = [&] { return location(base); };
-      glm::dvec3 pos(load<float>(p, true), load<float>(p + 4, true), load<float>(p + 8, true));
+      glm::dvec3 pos(load_bytes<float>(p, true), load_bytes<float>(p + 4, true), load_bytes<float>(p + 8, true));
       check_position(src_, i, pos, where);
       out_.positions[i] = pos;
       if (radius >= 0) {
-        out_.radius[i] = load<float>(p + attrs[radius].offset, true);
+        out_.radius[i] = load_bytes<float>(p + attrs[radius].offset, true);
         check_radius(src_, i, out_.radius[i], where);
       }
       if (strength >= 0) {
-        out_.strength[i] = load<float>(p + attrs[strength].offset, true);
+        out_.strength[i] = load_bytes<float>(p + attrs[strength].offset, true);
         check_strength(src_, i, out_.strength[i], where);
       }
       if (velocity >= 0) {
         const char* q = p + attrs[velocity].offset;
-        out_.velocity[i] = {load<float>(q, true), load<float>(q + 4, true), load<float>(q + 8, true)};
+        out_.velocity[i] = {load_bytes<float>(q, true), load_bytes<float>(q + 4, true), load_bytes<float>(q + 8, true)};
       }
     }
   }
@@ -780,7 +813,7 @@ void read_xyz(const std::string& data, const std::string& src, ParticleSet& out)
   out.positions.resize(n);
   for (size_t i = 0; i < n; ++i) {
     const char* p = data.data() + 12 * i;
-    out.positions[i] = {load<float>(p, false), load<float>(p + 4, false), load<float>(p + 8, false)};
+    out.positions[i] = {load_bytes<float>(p, false), load_bytes<float>(p + 4, false), load_bytes<float>(p + 8, false)};
     check_position(src, i, out.positions[i], [&] { return "byte offset " + std::to_string(12 * i); });
   }
 }

@@ -1,4 +1,5 @@
 #include "io/ply_file.h"
+#include "io/byte_order.h"
 #include "io/text_tokens.h"
 
 #include <charconv>
@@ -213,27 +214,29 @@ void BodyReader::bad_here(const std::string& cause) const { fail(source_, ": ", 
 
 void BodyReader::need_bytes(uint64_t n, const Element& e) const
 {
-  if (n > data_.size() - pos_)
-    bad_here("truncated: element '" + e.name + "' needs " + std::to_string(n) + " more bytes, only " +
-             std::to_string(data_.size() - pos_) + " left");
+  if (n > data_.size() - pos_) [[unlikely]]
+    truncated(n, e);
+}
+
+void BodyReader::truncated(uint64_t n, const Element& e) const
+{
+  bad_here("truncated: element '" + e.name + "' needs " + std::to_string(n) + " more bytes, only " +
+           std::to_string(data_.size() - pos_) + " left");
 }
 
 double BodyReader::binary_value(Type t, size_t at) const
 {
-  unsigned char b[8];
-  int n = type_size(t);
-  std::memcpy(b, data_.data() + at, n);
-  if (header_.format == Format::BinaryBigEndian)
-    for (int i = 0; i < n / 2; ++i) std::swap(b[i], b[n - 1 - i]);
+  const char* p = data_.data() + at;
+  const bool big = header_.format == Format::BinaryBigEndian;
   switch (t) {
-    case Type::Int8: { int8_t v; std::memcpy(&v, b, 1); return v; }
-    case Type::UInt8: return b[0];
-    case Type::Int16: { int16_t v; std::memcpy(&v, b, 2); return v; }
-    case Type::UInt16: { uint16_t v; std::memcpy(&v, b, 2); return v; }
-    case Type::Int32: { int32_t v; std::memcpy(&v, b, 4); return v; }
-    case Type::UInt32: { uint32_t v; std::memcpy(&v, b, 4); return v; }
-    case Type::Float32: { float v; std::memcpy(&v, b, 4); return v; }
-    case Type::Float64: { double v; std::memcpy(&v, b, 8); return v; }
+    case Type::Int8: return load_bytes<int8_t>(p, big);
+    case Type::UInt8: return load_bytes<uint8_t>(p, big);
+    case Type::Int16: return load_bytes<int16_t>(p, big);
+    case Type::UInt16: return load_bytes<uint16_t>(p, big);
+    case Type::Int32: return load_bytes<int32_t>(p, big);
+    case Type::UInt32: return load_bytes<uint32_t>(p, big);
+    case Type::Float32: return load_bytes<float>(p, big);
+    case Type::Float64: return load_bytes<double>(p, big);
     case Type::None: break;
   }
   return 0;
@@ -307,6 +310,19 @@ void BodyReader::read_row(const Element& e, double* scalars, std::vector<std::ve
     return;
   }
   row_start_ = pos_;
+  if (fixed_row_element_ != &e) {
+    fixed_row_element_ = &e;
+    fixed_row_bytes_ = e.has_lists() ? 0 : e.min_row_bytes();
+  }
+  if (fixed_row_bytes_ > 0 && fixed_row_bytes_ <= data_.size() - pos_) {  // no lists: one bounds check a row
+    for (size_t p = 0; p < e.properties.size(); ++p) {
+      const Type t = e.properties[p].type;
+      scalars[p] = binary_value(t, pos_);
+      pos_ += type_size(t);
+    }
+    return;
+  }
+  // Lists, or a row cut short (the loop names where it ends).
   for (size_t p = 0; p < e.properties.size(); ++p) {
     const Property& prop = e.properties[p];
     if (!prop.is_list()) {

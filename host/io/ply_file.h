@@ -71,8 +71,9 @@ class BodyReader {
 
  private:
   [[noreturn]] void bad_here(const std::string& cause) const;
-  double binary_value(Type t, size_t at) const;
-  void need_bytes(uint64_t n, const Element& e) const;
+  [[gnu::always_inline]] inline double binary_value(Type t, size_t at) const;
+  [[gnu::always_inline]] inline void need_bytes(uint64_t n, const Element& e) const;
+  [[noreturn, gnu::noinline, gnu::cold]] void truncated(uint64_t n, const Element& e) const;
   bool next_ascii_line();
 
   const std::string& data_;
@@ -83,6 +84,8 @@ class BodyReader {
   int line_;      // ASCII: the line of the current row
   int row_line_;  // ASCII: the line of the last row read
   std::vector<double> tokens_;  // ASCII: the values of the current line
+  const Element* fixed_row_element_ = nullptr;  // binary: the element of the last row read,
+  uint64_t fixed_row_bytes_ = 0;                // and its row size when it has no lists (else 0)
 };
 
 }  // namespace bc::ply
