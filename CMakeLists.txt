@@ -99,7 +99,8 @@ add_library(blobcast_fit STATIC
   host/fit/fit_metrics.cpp
   host/fit/fit_scene.cpp
   host/fit/mesh_preview.cpp
-  host/fit/fit_pipeline.cpp)
+  host/fit/fit_pipeline.cpp
+  host/fit/procedural_meshes.cpp)
 target_link_libraries(blobcast_fit PUBLIC blobcast_core Ceres::ceres)
 
 # Simulations that feed the renderer on the device (docs/simulation.md): the SPH tank, the blend demo.

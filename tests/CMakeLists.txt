@@ -43,6 +43,7 @@ add_executable(blobcast_fit_tests
   fit_mesh_test.cpp
   fit_scene_writer_test.cpp
   fit_recovery_test.cpp
+  fit_thin_parts_test.cpp
   fit_cli_test.cpp)
 target_link_libraries(blobcast_fit_tests PRIVATE blobcast_fit blobcast_test_main)
 target_compile_definitions(blobcast_fit_tests PRIVATE

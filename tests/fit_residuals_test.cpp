@@ -105,7 +105,7 @@ TEST(FitResiduals, AnalyticJacobiansMatchCentralDifferences)
       ctx.gradient_floor = 0.05;
       ctx.inv_diagonal = 1 / 3.0;
       ctx.normal_weight = 0.3;
-      ctx.margin = 0.05;  // keeps the hinge active at these points
+      const double margin = 0.05;  // keeps the hinge active at these points
       for (int trial = 0; trial < 4; ++trial) {
         std::vector<NodeBlocks> nodes;
         for (int m = 0; m < 4; ++m)
@@ -114,8 +114,8 @@ TEST(FitResiduals, AnalyticJacobiansMatchCentralDifferences)
         glm::dvec3 n = glm::normalize(glm::dvec3(u(rng), u(rng), 1));
         std::string label = std::string(kernel_name(kernel)) + "/" + mode_name(mode) + " trial " + std::to_string(trial);
         check_jacobians(SurfaceSampleCost(&ctx, x, n, 4), nodes, "surface " + label);
-        check_jacobians(VolumeSampleCost(&ctx, x, 1, 4), nodes, "volume inside " + label);
-        check_jacobians(VolumeSampleCost(&ctx, x, -1, 4), nodes, "volume outside " + label);
+        check_jacobians(VolumeSampleCost(&ctx, x, 1, 4, margin, 0.7), nodes, "volume inside " + label);
+        check_jacobians(VolumeSampleCost(&ctx, x, -1, 4, margin, 0.7), nodes, "volume outside " + label);
       }
     }
 }

@@ -19,6 +19,44 @@ double percentile(std::vector<double> v, double fraction)
   return v[k];
 }
 
+// Union-find over the grid points with g > 0, joined to their +x, +y, +z neighbours.
+template <typename Position>
+void label_components(const std::vector<double>& g, const int n[3], Position position, IsoSurfacePoints& out)
+{
+  std::vector<uint32_t> parent(g.size());
+  auto root = [&](uint32_t v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  const size_t stride[3] = {1, static_cast<size_t>(n[0]), static_cast<size_t>(n[0]) * n[1]};
+  for (size_t v = 0; v < g.size(); ++v) parent[v] = static_cast<uint32_t>(v);
+  for (int k = 0; k < n[2]; ++k)
+    for (int j = 0; j < n[1]; ++j)
+      for (int i = 0; i < n[0]; ++i) {
+        size_t v = i * stride[0] + j * stride[1] + k * stride[2];
+        if (!(g[v] > 0)) continue;
+        const int coord[3] = {i, j, k};
+        for (int a = 0; a < 3; ++a)
+          if (coord[a] + 1 < n[a] && g[v + stride[a]] > 0) parent[root(static_cast<uint32_t>(v + stride[a]))] = root(static_cast<uint32_t>(v));
+      }
+  std::vector<std::pair<size_t, size_t>> parts;  // (cells, first grid point), per root
+  std::vector<int64_t> part_of(g.size(), -1);
+  for (size_t v = 0; v < g.size(); ++v) {
+    if (!(g[v] > 0)) continue;
+    uint32_t r = root(static_cast<uint32_t>(v));
+    if (part_of[r] < 0) {
+      part_of[r] = static_cast<int64_t>(parts.size());
+      parts.push_back({0, v});
+    }
+    ++parts[static_cast<size_t>(part_of[r])].first;
+  }
+  std::stable_sort(parts.begin(), parts.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (const auto& [cells, first] : parts) {
+    out.component_cells.push_back(cells);
+    out.component_at.push_back(position(first));
+  }
+}
+
 }  // namespace
 
 IsoSurfacePoints iso_surface_points(const BlobField& field, glm::dvec3 lo, glm::dvec3 hi, double h, int threads)
@@ -79,6 +117,10 @@ IsoSurfacePoints iso_surface_points(const BlobField& field, glm::dvec3 lo, glm::
     out.points.insert(out.points.end(), s.points.begin(), s.points.end());
     out.weights.insert(out.weights.end(), s.weights.begin(), s.weights.end());
   }
+  label_components(g, n, [&](size_t index) {
+    size_t nx = static_cast<size_t>(n[0]), ny = static_cast<size_t>(n[1]);
+    return at(static_cast<int>(index % nx), static_cast<int>(index / nx % ny), static_cast<int>(index / (nx * ny)));
+  }, out);
   return out;
 }
 
@@ -99,6 +141,8 @@ FitError measure_fit(const BlobField& field, const MeshBvh& target, glm::dvec3 l
     while ((box.x / h + 2) * (box.y / h + 2) * (box.z / h + 2) > 3e7) h *= 1.2;
     iso = iso_surface_points(field, box_lo, box_hi, h, o.threads);
   }
+  err.components = iso.component_cells.size();
+  err.component_at = iso.component_at;
 
   // fit -> target.
   std::vector<double> d_fit(iso.points.size());

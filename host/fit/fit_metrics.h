@@ -29,6 +29,8 @@ struct FitError {
   double hausdorff = 0;  // the larger maximum
   double normal_mean_degrees = 0;  // angle between the target's normal and -grad F, at the projected points
   size_t unreached = 0;  // target points with no fitted surface anywhere (then distance = diagonal)
+  size_t components = 0; // connected parts of the fitted solid F > T (on the measurement grid)
+  std::vector<glm::dvec3> component_at;  // a point inside each, largest first
   int grid_resolution = 0;
 };
 
@@ -41,9 +43,14 @@ struct MetricOptions {
 
 // Points on F = T found on the sign-changing edges of a grid over the field's support box,
 // with area weights 1 / (|n_x| + |n_y| + |n_z|) (the crossings per unit area along the axes).
+// The same grid also gives the solid's connected components: grid points with F > T joined
+// along the grid's axes (6-connected, so parts joined only by a neck thinner than a cell
+// count apart).
 struct IsoSurfacePoints {
   std::vector<glm::dvec3> points;
   std::vector<double> weights;
+  std::vector<size_t> component_cells;   // grid points inside each component, largest first
+  std::vector<glm::dvec3> component_at;  // a grid point inside each component
 };
 IsoSurfacePoints iso_surface_points(const BlobField& field, glm::dvec3 lo, glm::dvec3 hi, double spacing, int threads);
 

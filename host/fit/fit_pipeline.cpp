@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <ostream>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -13,6 +14,7 @@
 #include "fit/mesh_bvh.h"
 #include "fit/mesh_preview.h"
 #include "fit/node_placement.h"
+#include "fit/procedural_meshes.h"
 #include "io/atomic_file.h"
 #include "io/image_output.h"
 #include "render/frame_setup.h"
@@ -27,7 +29,7 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 
 }  // namespace
 
-FitOutcome run_fit(const FitRequest& rq, std::ostream* progress)
+FitOutcome run_fit(const FitRequest& rq, std::ostream* progress, std::ostream* warnings)
 {
   auto t_start = Clock::now();
   FitOutcome out;
@@ -38,13 +40,14 @@ FitOutcome run_fit(const FitRequest& rq, std::ostream* progress)
     fail(rq.target, ": --mode ", mode_name(rq.fit.field.mode), " cannot be fitted (use sum or ratio)");
 
   // Target.
-  TriangleMesh mesh = load_mesh(rq.target);
+  std::string procedural = procedural_name_of(rq.target);
+  TriangleMesh mesh = procedural.empty() ? load_mesh(rq.target) : procedural_mesh(procedural_target(procedural));
   out.mesh = prepare_mesh(mesh);
   MeshBvh bvh(mesh);
   const double L = out.mesh.diagonal();
   if (progress)
     *progress << "fit: target " << rq.target << ": " << out.mesh.vertices << " vertices, " << out.mesh.triangles
-              << " triangles, " << out.mesh.boundary_edges << " boundary edges"
+              << " triangles, " << out.mesh.components << (out.mesh.components == 1 ? " component, " : " components, ") << out.mesh.boundary_edges << " boundary edges"
               << (out.mesh.flipped ? ", triangles reversed to face outward" : "") << ", diagonal " << L << "\n";
 
   auto t = Clock::now();
@@ -77,19 +80,38 @@ FitOutcome run_fit(const FitRequest& rq, std::ostream* progress)
     size_t count = samples.surface.size();
     std::vector<MedialBall> balls = medial_balls(bvh, samples, count, rq.fit.threads);
     out.candidates = balls.size();
-    std::vector<MedialBall> chosen = choose_covering_balls(balls, samples, wanted, rq.target);
-    std::vector<glm::dvec3> centres;
-    for (const MedialBall& b : chosen) centres.push_back(b.centre);
-    for (const MedialBall& b : chosen)
+    if (rq.axis_samples) {
+      // The inscribed balls' centres lie on the medial axis, inside the target: as inside
+      // samples they ask for F > T all along each thin part's axis, which keeps a leg one
+      // piece where its surface samples alone would accept a string of beads.
+      for (const MedialBall& b : balls) samples.volume.push_back({b.centre, 1, b.radius, true});
+      out.axis_samples = balls.size();
+    }
+    BallChoice choice = choose_covering_balls(balls, samples, wanted, rq.target, rq.relative_tolerance);
+    out.nodes_for_thin_parts = choice.nodes_for_thin_parts;
+    if (choice.nodes_for_thin_parts > wanted) {
+      std::ostringstream w;
+      w << rq.target << ": the thinnest part (near " << choice.thinnest_at.x << ", " << choice.thinnest_at.y << ", "
+        << choice.thinnest_at.z << ", " << 200 * choice.thinnest_radius / L << "% of the diagonal across) needs about "
+        << choice.nodes_for_thin_parts << " nodes to stay in one piece; with " << wanted
+        << " the thin parts may break into separate blobs (raise --nodes)";
+      out.warnings.push_back(w.str());
+      if (warnings) *warnings << "blobcast: warning: " << w.str() << "\n";
+    }
+    for (const MedialBall& b : choice.balls)
       initial.push_back({b.centre, support_radius_for(rq.fit.field, 1.0, b.radius * rq.radius_scale), 1.0});
   }
-  double factor = balance_radii(rq.fit.field, initial, samples);
+  out.balance_factor = balance_radii(rq.fit.field, initial, samples);
+  if (rq.calibration_sweeps > 0)
+    out.calibration = calibrate_radii(rq.fit.field, initial, samples, rq.fit.min_radius * L, L, rq.calibration_sweeps);
   out.placement_seconds = since(t);
   if (progress)
     *progress << "fit: " << samples.surface.size() << " surface samples, " << out.interior_samples << " interior, "
               << out.exterior_samples << " exterior; " << initial.size() << " nodes ("
               << (rq.centres_path.empty() ? "placed on inscribed balls" : "centres from " + rq.centres_path)
-              << "), radii balanced by a factor " << factor << "\n";
+              << "), radii balanced by a factor " << out.balance_factor << ", then calibrated per node in "
+              << out.calibration.sweeps << " sweeps (last step " << out.calibration.last_step << ", "
+              << out.calibration.unreached << " surface samples outside every support)\n";
 
   // Fit.
   out.result = fit_nodes(samples, initial, rq.fit, progress);
@@ -138,12 +160,15 @@ std::string fit_report_json(const FitRequest& rq, const FitOutcome& o)
                 {"max_at", {d.max_at.x, d.max_at.y, d.max_at.z}},
                 {"samples", d.samples}};
   };
+  json points = json::array();
+  for (const glm::dvec3& p : o.error.component_at) points.push_back({p.x, p.y, p.z});
   json j;
   j["target"] = rq.target;
   j["scene"] = rq.scene_path;
   j["mesh"] = {{"vertices", o.mesh.vertices},
                {"triangles", o.mesh.triangles},
                {"boundary_edges", o.mesh.boundary_edges},
+               {"components", o.mesh.components},
                {"bounding_box", {{o.mesh.lo.x, o.mesh.lo.y, o.mesh.lo.z}, {o.mesh.hi.x, o.mesh.hi.y, o.mesh.hi.z}}},
                {"diagonal", o.mesh.diagonal()}};
   j["field"] = {{"kernel", kernel_name(rq.fit.field.kernel)},
@@ -154,7 +179,9 @@ std::string fit_report_json(const FitRequest& rq, const FitOutcome& o)
   j["node_centres"] = rq.centres_path.empty() ? "inscribed balls (automatic)" : rq.centres_path;
   j["fitted"] = {{"radii", true}, {"centres", rq.fit.fit_centres}, {"strengths", rq.fit.fit_strengths}};
   j["seed"] = rq.seed;
-  j["samples"] = {{"surface", o.surface_samples}, {"interior", o.interior_samples}, {"exterior", o.exterior_samples}};
+  j["warnings"] = o.warnings;
+  j["nodes_for_thin_parts"] = o.nodes_for_thin_parts;
+  j["samples"] = {{"surface", o.surface_samples}, {"interior", o.interior_samples}, {"exterior", o.exterior_samples}, {"medial_axis", o.axis_samples}};
   j["solver"] = {{"iterations", o.result.iterations},
                  {"rounds", o.result.rounds},
                  {"residual_blocks", o.result.residual_blocks},
@@ -168,6 +195,9 @@ std::string fit_report_json(const FitRequest& rq, const FitOutcome& o)
                 {"target_to_fit", stats(o.error.target_to_fit)},
                 {"fit_to_target", stats(o.error.fit_to_target)},
                 {"target_points_without_fit", o.error.unreached},
+                {"fit_components", o.error.components},
+                {"fit_component_points", points},
+                {"target_components", o.mesh.components},
                 {"normal_mean_degrees", o.error.normal_mean_degrees},
                 {"grid_resolution", o.error.grid_resolution}};
   j["seconds"] = {{"sampling", o.sampling_seconds},

@@ -3,10 +3,12 @@
 // error measurement, report and side-by-side image.
 #include <iosfwd>
 #include <string>
+#include <vector>
 
 #include "fit/fit_metrics.h"
 #include "fit/fit_problem.h"
 #include "fit/fit_samples.h"
+#include "fit/node_placement.h"
 #include "fit/triangle_mesh.h"
 #include "scene/scene.h"
 
@@ -21,6 +23,9 @@ struct FitRequest {
   int nodes = 0;             // 0 with centres_path: as many as the file has
   uint64_t seed = 1;
   double radius_scale = 0.9; // initial solo radius / distance to the surface
+  double relative_tolerance = 0.5; // placement: cover tolerance cap, x the inscribed ball's radius
+  bool axis_samples = true;  // the inscribed balls' centres join the inside samples
+  int calibration_sweeps = 40; // per-node radius calibration after the common factor (0: none)
   glm::dvec3 view{0.45, 0.3, 1.0};  // camera direction from the target's centre
   int image_size = 512;      // camera width and height of the written scene and of each image half
   std::string device;        // OpenCL device selector for the image
@@ -33,13 +38,20 @@ struct FitOutcome {
   MeshSummary mesh;
   size_t surface_samples = 0, interior_samples = 0, exterior_samples = 0;
   size_t candidates = 0;    // inscribed balls centres were chosen from
+  size_t axis_samples = 0;  // inside samples on the medial axis (the candidates' centres)
+  double balance_factor = 1;     // the common radius factor
+  RadiusCalibration calibration; // the per-node calibration after it
+  size_t nodes_for_thin_parts = 0; // placement: nodes the thinnest parts need (0 with --centres)
+  std::vector<std::string> warnings;
   FitResult result;
   FitError error;
   Scene scene;
   double sampling_seconds = 0, placement_seconds = 0, metric_seconds = 0, image_seconds = 0, total_seconds = 0;
 };
 
-FitOutcome run_fit(const FitRequest& request, std::ostream* progress);
+// progress: stage and iteration lines (nullptr: none); warnings: each warning as a
+// "blobcast: warning: " line as soon as it is known (nullptr: only in the outcome).
+FitOutcome run_fit(const FitRequest& request, std::ostream* progress, std::ostream* warnings = nullptr);
 
 std::string fit_report_json(const FitRequest& request, const FitOutcome& outcome);
 

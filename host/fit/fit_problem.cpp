@@ -69,8 +69,6 @@ FitResult fit_nodes(const FitSamples& samples, const std::vector<SceneNode>& ini
   ctx.inv_diagonal = 1 / L;
   ctx.distance_weight = o.distance_weight;
   ctx.normal_weight = o.normal_weight;
-  ctx.volume_weight = o.volume_weight;
-  ctx.margin = o.margin;
 
   int remaining = o.max_iterations;
   bool first_round = true;
@@ -122,7 +120,9 @@ FitResult fit_nodes(const FitSamples& samples, const std::vector<SceneNode>& ini
         continue;
       }
       volume_ids.push_back(
-          problem.AddResidualBlock(new VolumeSampleCost(&ctx, v.point, v.side, static_cast<int>(reached.size())),
+          problem.AddResidualBlock(new VolumeSampleCost(&ctx, v.point, v.side, static_cast<int>(reached.size()),
+                                                        v.on_axis ? o.axis_margin * v.depth / L : o.margin,
+                                                        v.on_axis ? o.axis_weight : o.volume_weight),
                                    new ceres::HuberLoss(o.loss_scale), blocks));
       ++residual_blocks;
     }

@@ -22,6 +22,8 @@ struct FitOptions {
   double normal_weight = 0.02;
   double volume_weight = 1;
   double margin = 0;            // hinge margin for volume samples, x diagonal
+  double axis_margin = 0.5;     // medial-axis samples: hinge margin, x their depth
+  double axis_weight = 10;      // medial-axis samples: hinge weight
   double loss_scale = 0.01;     // Huber scale, x diagonal
   double support_growth = 0.2;  // a radius may grow by this fraction per round
   double centre_travel = 0.1;   // a centre may move this fraction of its radius per round

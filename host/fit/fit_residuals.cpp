@@ -145,8 +145,9 @@ bool SurfaceSampleCost::Evaluate(double const* const* parameters, double* residu
   return std::isfinite(residuals[0]);
 }
 
-VolumeSampleCost::VolumeSampleCost(const ResidualContext* ctx, glm::dvec3 point, int side, int node_count)
-    : ctx_(ctx), point_(point), side_(side), nodes_(node_count)
+VolumeSampleCost::VolumeSampleCost(const ResidualContext* ctx, glm::dvec3 point, int side, int node_count, double margin,
+                                   double weight)
+    : ctx_(ctx), point_(point), side_(side), nodes_(node_count), margin_(margin), weight_(weight)
 {
   set_num_residuals(1);
   set_block_sizes(mutable_parameter_block_sizes(), node_count);
@@ -161,10 +162,10 @@ bool VolumeSampleCost::Evaluate(double const* const* parameters, double* residua
   double gs2 = glm::dot(sf.g, sf.g) + g0 * g0, gs = std::sqrt(gs2);
   double e = sf.f - c.threshold;
   double signed_distance = side_ * e * c.inv_diagonal / gs;
-  bool active = signed_distance < c.margin;
-  residuals[0] = active ? c.volume_weight * (c.margin - signed_distance) : 0;
+  bool active = signed_distance < margin_;
+  residuals[0] = active ? weight_ * (margin_ - signed_distance) : 0;
   if (!jacobians) return std::isfinite(residuals[0]);
-  double w = active ? -c.volume_weight * side_ * c.inv_diagonal : 0;
+  double w = active ? -weight_ * side_ * c.inv_diagonal : 0;
   for (int m = 0; m < nodes_; ++m) {
     std::array<double, kNodeParameters> row;
     for (int p = 0; p < kNodeParameters; ++p) {

@@ -26,8 +26,7 @@ struct ResidualContext {
   double threshold = 0.5;
   double gradient_floor = 1; // g0
   double inv_diagonal = 1;   // 1 / L
-  double distance_weight = 1, normal_weight = 0.02, volume_weight = 1;
-  double margin = 0;         // m, in units of L
+  double distance_weight = 1, normal_weight = 0.02;
 };
 
 // F and grad F at x over `node_count` nodes, and their derivatives with respect to each
@@ -54,7 +53,8 @@ class SurfaceSampleCost : public ceres::CostFunction {
 
 class VolumeSampleCost : public ceres::CostFunction {
  public:
-  VolumeSampleCost(const ResidualContext* ctx, glm::dvec3 point, int side, int node_count);
+  // margin: m for this sample (in units of L); weight: w_v for this sample
+  VolumeSampleCost(const ResidualContext* ctx, glm::dvec3 point, int side, int node_count, double margin, double weight);
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
  private:
@@ -62,6 +62,7 @@ class VolumeSampleCost : public ceres::CostFunction {
   glm::dvec3 point_;
   int side_;
   int nodes_;
+  double margin_, weight_;
 };
 
 }  // namespace bc::fit

@@ -21,6 +21,7 @@ struct VolumeSample {
   glm::dvec3 point;
   int side;      // +1 inside the target, -1 outside
   double depth;  // distance to the target surface
+  bool on_axis = false;  // an inscribed ball's centre: F should reach T a fraction of `depth` out
 };
 
 struct FitSamples {

@@ -25,11 +25,26 @@ struct MedialBall {
 // a hole) or are tiny are dropped.
 std::vector<MedialBall> medial_balls(const MeshBvh& bvh, const FitSamples& samples, size_t count, int threads);
 
-// `count` balls that together cover the surface samples: greedy maximum coverage with a
-// tolerance halved each time everything is covered. Fails (naming `source`) when fewer
-// candidates exist than nodes requested.
-std::vector<MedialBall> choose_covering_balls(const std::vector<MedialBall>& candidates, const FitSamples& samples,
-                                              size_t count, const std::string& source);
+// Which balls lie on a tube (a leg, a tail, a bar: their neighbours within twice their
+// radius line up along one direction) rather than on a sheet or in a blob.
+std::vector<char> balls_on_tubes(const std::vector<MedialBall>& candidates, double diagonal);
+
+struct BallChoice {
+  std::vector<MedialBall> balls;
+  // Balls a complete cover at the relative tolerance alone needs: fewer nodes than this
+  // leave some thin part as separate beads.
+  size_t nodes_for_thin_parts = 0;
+  glm::dvec3 thinnest_at{0};  // the centre of the smallest candidate ball on a tube
+  double thinnest_radius = 0; // its radius (0: no tubes)
+};
+
+// `count` balls that together cover the surface samples: greedy set cover of the samples by
+// the balls dilated by the tolerance, on tubes by at most relative_tolerance x the ball's radius, at the finest
+// tolerance whose cover takes `count` balls, then refined at halved tolerances. The relative
+// cap spaces the balls along a thin part (a leg of radius r) about 2 r apart, so that their
+// fields join. Fails (naming `source`) when fewer candidates exist than nodes requested.
+BallChoice choose_covering_balls(const std::vector<MedialBall>& candidates, const FitSamples& samples, size_t count,
+                                 const std::string& source, double relative_tolerance = 0.5);
 
 // The support radius R at which a node of strength s alone reaches F = T at distance
 // `surface_distance` from its centre (R = distance / sqrt(q_T), s k(q_T) = T).
@@ -45,5 +60,21 @@ std::vector<SceneNode> nodes_at_centres(const FieldSettings& field, const MeshBv
 // samples in the median (half of them inside the field's surface): the overlap of the nodes'
 // supports makes the sum field reach further than each node alone. Returns the factor.
 double balance_radii(const FieldSettings& field, std::vector<SceneNode>& nodes, const FitSamples& samples);
+
+struct RadiusCalibration {
+  int sweeps = 0;
+  double last_step = 0;      // the largest |change of log R| in the last sweep
+  size_t unreached = 0;      // surface samples outside every support after the last sweep
+};
+
+// Per-node radii after balance_radii: one common factor fits the body, where many supports
+// overlap, and leaves thin parts (legs, tails) far inside the target, or outside every
+// support. Each sweep, every surface sample asks for the change of log R that puts it on
+// F = T if all the nodes reaching it took it (a first-order step, clamped); each node takes
+// the mean of its samples' requests weighted by its share of dF/du there. A sample outside
+// every support asks the node whose support boundary is nearest to grow until
+// the sample lies inside its support. Radii stay within [min_radius, max_radius].
+RadiusCalibration calibrate_radii(const FieldSettings& field, std::vector<SceneNode>& nodes, const FitSamples& samples,
+                                  double min_radius, double max_radius, int max_sweeps = 40);
 
 }  // namespace bc::fit

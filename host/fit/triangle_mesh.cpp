@@ -140,6 +140,29 @@ TriangleMesh load_mesh(const std::string& path)
   fail(path, ": unsupported mesh format '", ext, "' (expected .obj or .ply)");
 }
 
+namespace {
+
+// Union-find over the vertices of the triangles.
+size_t surface_components(const TriangleMesh& mesh)
+{
+  std::vector<uint32_t> parent(mesh.vertices.size());
+  for (size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<uint32_t>(i);
+  auto root = [&](uint32_t v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  for (const auto& t : mesh.triangles)
+    for (int k = 1; k < 3; ++k) parent[root(t[k])] = root(t[0]);
+  std::vector<char> used(mesh.vertices.size(), 0);
+  for (const auto& t : mesh.triangles)
+    for (uint32_t v : t) used[v] = 1;
+  size_t count = 0;
+  for (size_t v = 0; v < parent.size(); ++v) count += used[v] && root(static_cast<uint32_t>(v)) == v;
+  return count;
+}
+
+}  // namespace
+
 MeshSummary prepare_mesh(TriangleMesh& mesh)
 {
   const std::string& f = mesh.source;
@@ -225,6 +248,7 @@ MeshSummary prepare_mesh(TriangleMesh& mesh)
   }
   s.vertices = mesh.vertices.size();
   s.triangles = mesh.triangles.size();
+  s.components = surface_components(mesh);
   return s;
 }
 

@@ -20,6 +20,7 @@ struct MeshSummary {
   size_t vertices = 0, triangles = 0;
   size_t boundary_edges = 0;     // edges of one triangle only: the mesh has holes
   size_t degenerate_dropped = 0; // zero-area triangles removed
+  size_t components = 0;         // connected pieces of the surface (triangles sharing vertices)
   bool flipped = false;          // triangles were inward-facing and have been reversed
   double area = 0, volume = 0;
   glm::dvec3 lo{0}, hi{0};       // bounding box

@@ -11,7 +11,8 @@ namespace bc {
 namespace {
 
 const char* kFitUsage =
-    "usage: blobcast fit TARGET.obj -o SCENE.json --nodes N [options]\n"
+    "usage: blobcast fit TARGET.obj|TARGET.ply|procedural:NAME -o SCENE.json --nodes N [options]\n"
+    "  procedural:NAME       a built-in target with thin parts: table, chair, torus, dumbbell, quadruped\n"
     "  -o PATH               the fitted scene (renders with blobcast render as it is)\n"
     "  --nodes N             node count (with --centres: optional, must match the file)\n"
     "  --kernel K            poly6 | blob | wyvill | cubic | blinn (default poly6)\n"
@@ -33,6 +34,10 @@ const char* kFitUsage =
     "  --volume-weight W     weight of the inside/outside hinge residuals (default 1)\n"
     "  --loss-scale S        Huber loss scale, fraction of the diagonal (default 0.01)\n"
     "  --radius-scale S      initial solo radius / distance to the surface (default 0.9)\n"
+    "  --thin-tolerance K    placement on thin parts: a ball covers the surface within K x its radius (default 0.5)\n"
+    "  --axis-weight W       weight of the medial-axis inside residuals (default 10)\n"
+    "  --no-axis-samples     do not add the inscribed balls' centres as inside samples\n"
+    "  --calibration-sweeps N  per-node radius calibration sweeps after the common factor (default 40; 0: none)\n"
     "  --metric-grid N       grid cells along the longest side for the error (default 160)\n"
     "  --threads N           solver and sampling threads (default 2)\n"
     "  --device NAME|INDEX   OpenCL device for --image\n"
@@ -120,6 +125,10 @@ int run_fit_command(const std::vector<std::string>& argv)
     else if (a == "--volume-weight") rq.fit.volume_weight = args.number(a, 0, 1e6);
     else if (a == "--loss-scale") rq.fit.loss_scale = args.number(a, 1e-9, 1e3);
     else if (a == "--radius-scale") rq.radius_scale = args.number(a, 0.01, 100);
+    else if (a == "--no-axis-samples") rq.axis_samples = false;
+    else if (a == "--axis-weight") rq.fit.axis_weight = args.number(a, 0, 1e6);
+    else if (a == "--thin-tolerance") rq.relative_tolerance = args.number(a, 0.01, 100);
+    else if (a == "--calibration-sweeps") rq.calibration_sweeps = static_cast<int>(args.integer(a, 0, 10000));
     else if (a == "--metric-grid") rq.metrics.grid_resolution = static_cast<int>(args.integer(a, 8, 1024));
     else if (a == "--threads") rq.fit.threads = static_cast<int>(args.integer(a, 1, 256));
     else if (a == "--device") rq.device = args.value(a);
@@ -133,13 +142,15 @@ int run_fit_command(const std::vector<std::string>& argv)
   if (!nodes_given && rq.centres_path.empty()) fail("fit: ", rq.target, ": --nodes N is required (or --centres SCENE.json)");
   if (nodes_given && rq.nodes <= 0) fail("fit: ", rq.target, ": --nodes ", rq.nodes, ": at least one node is needed");
 
-  FitOutcome o = run_fit(rq, quiet ? nullptr : &std::cout);
+  FitOutcome o = run_fit(rq, quiet ? nullptr : &std::cout, &std::cerr);
   std::printf("blobcast: fit %s: %zu nodes, %d iterations in %.2f s (total %.2f s): RMS %.3f%%, Hausdorff %.3f%% of the diagonal\n",
               rq.target.c_str(), o.result.nodes.size(), o.result.iterations, o.result.seconds, o.total_seconds,
               100 * o.error.rms, 100 * o.error.hausdorff);
-  std::printf("blobcast: target->fit RMS %.3f%% max %.3f%%; fit->target RMS %.3f%% max %.3f%%; normals %.1f degrees off (mean)\n",
-              100 * o.error.target_to_fit.rms, 100 * o.error.target_to_fit.max, 100 * o.error.fit_to_target.rms,
-              100 * o.error.fit_to_target.max, o.error.normal_mean_degrees);
+  std::printf("blobcast: target->fit RMS %.3f%% p99 %.3f%% max %.3f%%; fit->target RMS %.3f%% p99 %.3f%% max %.3f%%; normals %.1f degrees off (mean)\n",
+              100 * o.error.target_to_fit.rms, 100 * o.error.target_to_fit.p99, 100 * o.error.target_to_fit.max,
+              100 * o.error.fit_to_target.rms, 100 * o.error.fit_to_target.p99, 100 * o.error.fit_to_target.max,
+              o.error.normal_mean_degrees);
+  std::printf("blobcast: components: target %zu, fit %zu\n", o.mesh.components, o.error.components);
   std::printf("blobcast: wrote %s%s%s%s%s\n", rq.scene_path.c_str(), rq.report_path.empty() ? "" : ", ",
               rq.report_path.c_str(), rq.image_path.empty() ? "" : ", ", rq.image_path.c_str());
   return 0;

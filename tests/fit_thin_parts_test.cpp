@@ -1,0 +1,103 @@
+// Targets with thin parts (legs, a thin tube, a thin bar, ears and a tail; docs/fitting.md):
+// the procedural meshes are closed and as thin as promised, and a 300-node radii-only fit
+// keeps every part: as many solid components as the target, and no target point far from
+// the fitted surface.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <sstream>
+
+#include "core/error.h"
+#include "fit/fit_pipeline.h"
+#include "fit/mesh_bvh.h"
+#include "fit/procedural_meshes.h"
+
+namespace bc::fit {
+namespace {
+
+class ProceduralTargetTest : public ::testing::TestWithParam<std::string> {};
+class ProceduralFitTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ProceduralTargetTest, MeshIsClosedOrientedAndAsThinAsDeclared)
+{
+  ProceduralTarget t = procedural_target(GetParam());
+  TriangleMesh mesh = procedural_mesh(t);
+  MeshSummary s = prepare_mesh(mesh);
+  EXPECT_EQ(s.boundary_edges, 0u) << "marching tetrahedra leave no holes";
+  EXPECT_FALSE(s.flipped) << "the triangles already face outward";
+  EXPECT_EQ(s.components, static_cast<size_t>(t.components));
+  EXPECT_NEAR(t.thinnest / s.diagonal(), 0.02, 0.001) << t.description;
+  // The declared thinnest point is inside, about half the thin diameter from the surface
+  // (the mesh's chords cut within a cell of it).
+  MeshBvh bvh(mesh);
+  EXPECT_GT(bvh.winding_number(t.thinnest_at), 0.5);
+  EXPECT_NEAR(bvh.closest_point(t.thinnest_at).distance, t.thinnest / 2, t.thinnest / 4);
+  // The box the shape declares is the mesh's, to within a cell.
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(s.lo[a], t.lo[a], t.thinnest / 4) << "axis " << a;
+    EXPECT_NEAR(s.hi[a], t.hi[a], t.thinnest / 4) << "axis " << a;
+  }
+}
+
+TEST_P(ProceduralFitTest, RadiiOnlyFitWith300NodesKeepsEveryPart)
+{
+  FitRequest rq;
+  rq.target = "procedural:" + GetParam();
+  rq.nodes = 300;
+  rq.fit.field.kernel = BC_KERNEL_POLY6;
+  FitOutcome o = run_fit(rq, nullptr);
+  const FitError& e = o.error;
+  std::string where;
+  for (const glm::dvec3& p : e.component_at) where += " (" + std::to_string(p.x) + ", " + std::to_string(p.y) + ", " + std::to_string(p.z) + ")";
+  EXPECT_EQ(e.components, o.mesh.components) << "fitted solid components, one point in each:" << where;
+  EXPECT_LE(e.target_to_fit.p99, 0.01) << "target->fit 99th percentile, x diagonal";
+  EXPECT_LE(e.target_to_fit.max, 0.03) << "target->fit maximum at (" << e.target_to_fit.max_at.x << ", "
+                                       << e.target_to_fit.max_at.y << ", " << e.target_to_fit.max_at.z << ")";
+  EXPECT_EQ(e.unreached, 0u);
+  EXPECT_TRUE(o.warnings.empty()) << o.warnings.front();
+  EXPECT_LE(o.nodes_for_thin_parts, 300u);
+}
+
+INSTANTIATE_TEST_SUITE_P(FitThinParts, ProceduralTargetTest, ::testing::ValuesIn(procedural_target_names()),
+                         [](const auto& info) { return info.param; });
+// Not the table yet: at 300 nodes its fit still leaves 2-3 pieces near the feet and a
+// target->fit 99th percentile of about 1.1% (docs/fitting.md, Results).
+INSTANTIATE_TEST_SUITE_P(FitThinParts, ProceduralFitTest, ::testing::Values("chair", "torus", "dumbbell", "quadruped"),
+                         [](const auto& info) { return info.param; });
+
+TEST(FitThinParts, TooFewNodesForTheThinPartsWarnsWithThePlaceAndTheNodesNeeded)
+{
+  FitRequest rq;
+  rq.target = "procedural:quadruped";
+  rq.nodes = 30;
+  rq.fit.max_iterations = 0;  // the warning comes from the placement
+  std::ostringstream warnings;
+  FitOutcome o = run_fit(rq, nullptr, &warnings);
+  ASSERT_EQ(o.warnings.size(), 1u);
+  EXPECT_GT(o.nodes_for_thin_parts, 30u);
+  const std::string& w = o.warnings[0];
+  EXPECT_NE(w.find("procedural:quadruped: the thinnest part (near "), std::string::npos) << w;
+  EXPECT_NE(w.find("needs about " + std::to_string(o.nodes_for_thin_parts) + " nodes"), std::string::npos) << w;
+  EXPECT_NE(warnings.str().find("blobcast: warning: " + w), std::string::npos) << warnings.str();
+  // The place named is inside the target, on one of its thin parts (legs, ears, tail: at
+  // most 0.022 across the radius).
+  double x, y, z;
+  ASSERT_EQ(std::sscanf(w.c_str() + w.find("(near ") + 6, "%lf, %lf, %lf", &x, &y, &z), 3) << w;
+  ProceduralTarget t = procedural_target("quadruped");
+  EXPECT_LT(t.sdf({x, y, z}), 0) << w;
+  EXPECT_GT(t.sdf({x, y, z}), -0.03) << w;
+}
+
+TEST(FitThinParts, UnknownProceduralTargetNamesTheKnownOnes)
+{
+  try {
+    procedural_target("octopus");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("procedural:octopus: unknown procedural target (known: table, chair"), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace bc::fit
