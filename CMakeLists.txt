@@ -69,6 +69,7 @@ add_library(blobcast_core STATIC
   host/render/frame_sequence.cpp
   host/io/image_output.cpp
   host/io/atomic_file.cpp
+  host/io/bitmap_font.cpp
   host/scene/scene_writer.cpp
   host/io/ply_file.cpp
   host/io/particle_reader.cpp
@@ -99,6 +100,7 @@ add_library(blobcast_fit STATIC
   host/fit/fit_metrics.cpp
   host/fit/fit_scene.cpp
   host/fit/mesh_preview.cpp
+  host/fit/comparison_image.cpp
   host/fit/fit_pipeline.cpp
   host/fit/procedural_meshes.cpp)
 target_link_libraries(blobcast_fit PUBLIC blobcast_core Ceres::ceres)
@@ -118,7 +120,6 @@ add_library(blobcast_view STATIC
   host/view/camera_control.cpp
   host/view/view_controller.cpp
   host/view/event_script.cpp
-  host/view/overlay_font.cpp
   host/view/screenshot.cpp
   host/view/display_path.cpp
   host/view/view_window.cpp

@@ -8,7 +8,7 @@
 #include "core/shared_types_host.h"
 #include "view/camera_control.h"
 #include "view/event_script.h"
-#include "view/overlay_font.h"
+#include "io/bitmap_font.h"
 #include "view/view_controller.h"
 
 namespace bc {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "core/error.h"
 #include "core/ray_math_cpu.h"
 #include "fit/blob_field.h"
 #include "fit/fit_residuals.h"
@@ -46,6 +47,20 @@ TEST(FitKernelTaylor, MatchesTheRendererKernelsForAllFive)
       }
     }
   }
+}
+
+// A context with weights and a floor that make every term of the Jacobians matter.
+ResidualContext test_context(int kernel, int mode, double threshold)
+{
+  FieldSettings f = settings(kernel, mode, threshold);
+  ResidualContext ctx;
+  ctx.params = kernel_params(f);
+  ctx.mode = mode;
+  ctx.threshold = f.threshold;
+  ctx.gradient_floor = 0.05;
+  ctx.inv_diagonal = 1 / 3.0;
+  ctx.normal_weight = 0.3;
+  return ctx;
 }
 
 struct NodeBlocks {
@@ -97,14 +112,7 @@ TEST(FitResiduals, AnalyticJacobiansMatchCentralDifferences)
   std::uniform_real_distribution<double> u(-0.3, 0.3);
   for (int mode : {BC_MODE_SUM, BC_MODE_RATIO})
     for (int kernel = 0; kernel < 5; ++kernel) {
-      ResidualContext ctx;
-      FieldSettings f = settings(kernel, mode, mode == BC_MODE_SUM ? 0.4 : 0.3);
-      ctx.params = kernel_params(f);
-      ctx.mode = mode;
-      ctx.threshold = f.threshold;
-      ctx.gradient_floor = 0.05;
-      ctx.inv_diagonal = 1 / 3.0;
-      ctx.normal_weight = 0.3;
+      ResidualContext ctx = test_context(kernel, mode, mode == BC_MODE_SUM ? 0.4 : 0.3);
       const double margin = 0.05;  // keeps the hinge active at these points
       for (int trial = 0; trial < 4; ++trial) {
         std::vector<NodeBlocks> nodes;
@@ -117,6 +125,61 @@ TEST(FitResiduals, AnalyticJacobiansMatchCentralDifferences)
         check_jacobians(VolumeSampleCost(&ctx, x, 1, 4, margin, 0.7), nodes, "volume inside " + label);
         check_jacobians(VolumeSampleCost(&ctx, x, -1, 4, margin, 0.7), nodes, "volume outside " + label);
       }
+    }
+}
+
+TEST(FitResiduals, ConstantBlocksComeFromStorageAndMatchTheFullLayout)
+{
+  // Radii only (or radii + strengths): Ceres passes only the fitted blocks, the cost reads
+  // centres (and strengths) from the nodes' storage. Residuals and the fitted blocks'
+  // Jacobians must equal the all-blocks layout's.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  for (int mode : {BC_MODE_SUM, BC_MODE_RATIO})
+    for (FittedBlocks fitted : {FittedBlocks{false, false}, FittedBlocks{false, true}, FittedBlocks{true, false}}) {
+      ResidualContext ctx = test_context(0, mode, 0.4);
+      std::vector<NodeBlocks> nodes;
+      for (int m = 0; m < 4; ++m) nodes.push_back({{u(rng), u(rng), u(rng)}, std::log(0.9 + u(rng)), 1 + u(rng)});
+      glm::dvec3 x(u(rng) * 0.3, u(rng) * 0.3, u(rng) * 0.3);
+      glm::dvec3 n = glm::normalize(glm::dvec3(u(rng), u(rng), 1));
+      SampleNodes subset{4, fitted, {}};
+      std::vector<double*> all_params, fitted_params;
+      for (NodeBlocks& b : nodes) {
+        for (double* p : {b.centre, &b.log_radius, &b.strength}) {
+          all_params.push_back(p);
+          subset.stored.push_back(p);
+        }
+        if (fitted.centre) fitted_params.push_back(b.centre);
+        fitted_params.push_back(&b.log_radius);
+        if (fitted.strength) fitted_params.push_back(&b.strength);
+      }
+      SurfaceSampleCost full_cost(&ctx, x, n, 4), subset_cost(&ctx, x, n, subset);
+      ASSERT_EQ(subset_cost.parameter_block_sizes().size(), fitted_params.size());
+      std::vector<std::vector<double>> full_jac(all_params.size()), sub_jac(fitted_params.size());
+      std::vector<double*> fj, sj;
+      for (size_t b = 0; b < all_params.size(); ++b) {
+        full_jac[b].assign(4 * full_cost.parameter_block_sizes()[b], 0);
+        fj.push_back(full_jac[b].data());
+      }
+      for (size_t b = 0; b < fitted_params.size(); ++b) {
+        sub_jac[b].assign(4 * subset_cost.parameter_block_sizes()[b], 7);  // 7: must be overwritten
+        sj.push_back(sub_jac[b].data());
+      }
+      double rf[4], rs[4];
+      ASSERT_TRUE(full_cost.Evaluate(all_params.data(), rf, fj.data()));
+      ASSERT_TRUE(subset_cost.Evaluate(fitted_params.data(), rs, sj.data()));
+      for (int r = 0; r < 4; ++r) EXPECT_DOUBLE_EQ(rs[r], rf[r]);
+      size_t k = 0;
+      for (size_t b = 0; b < all_params.size(); ++b) {
+        int kind = static_cast<int>(b % 3);
+        if (kind == 0 && !fitted.centre) continue;
+        if (kind == 2 && !fitted.strength) continue;
+        ASSERT_EQ(sub_jac[k].size(), full_jac[b].size());
+        for (size_t e = 0; e < full_jac[b].size(); ++e) EXPECT_DOUBLE_EQ(sub_jac[k][e], full_jac[b][e]) << "block " << b;
+        ++k;
+      }
+      // A subset without the constants' storage is refused, not read out of bounds.
+      EXPECT_THROW(SurfaceSampleCost(&ctx, x, n, SampleNodes{4, fitted, {}}), Error);
     }
 }
 

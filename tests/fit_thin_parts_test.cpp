@@ -50,7 +50,11 @@ TEST_P(ProceduralFitTest, RadiiOnlyFitWith300NodesKeepsEveryPart)
   std::string where;
   for (const glm::dvec3& p : e.component_at) where += " (" + std::to_string(p.x) + ", " + std::to_string(p.y) + ", " + std::to_string(p.z) + ")";
   EXPECT_EQ(e.components, o.mesh.components) << "fitted solid components, one point in each:" << where;
-  EXPECT_LE(e.target_to_fit.p99, 0.01) << "target->fit 99th percentile, x diagonal";
+  // The table is one piece now, but its sharp-edged top's rim and the concave leg-top
+  // junctions keep its 99th percentile at about 1.1% (docs/fitting.md, Results): bounded
+  // here so that it cannot get worse, not yet at the 1%.
+  double p99_limit = GetParam() == "table" ? 0.0115 : 0.01;
+  EXPECT_LE(e.target_to_fit.p99, p99_limit) << "target->fit 99th percentile, x diagonal";
   EXPECT_LE(e.target_to_fit.max, 0.03) << "target->fit maximum at (" << e.target_to_fit.max_at.x << ", "
                                        << e.target_to_fit.max_at.y << ", " << e.target_to_fit.max_at.z << ")";
   EXPECT_EQ(e.unreached, 0u);
@@ -60,9 +64,7 @@ TEST_P(ProceduralFitTest, RadiiOnlyFitWith300NodesKeepsEveryPart)
 
 INSTANTIATE_TEST_SUITE_P(FitThinParts, ProceduralTargetTest, ::testing::ValuesIn(procedural_target_names()),
                          [](const auto& info) { return info.param; });
-// Not the table yet: at 300 nodes its fit still leaves 2-3 pieces near the feet and a
-// target->fit 99th percentile of about 1.1% (docs/fitting.md, Results).
-INSTANTIATE_TEST_SUITE_P(FitThinParts, ProceduralFitTest, ::testing::Values("chair", "torus", "dumbbell", "quadruped"),
+INSTANTIATE_TEST_SUITE_P(FitThinParts, ProceduralFitTest, ::testing::Values("table", "chair", "torus", "dumbbell", "quadruped"),
                          [](const auto& info) { return info.param; });
 
 TEST(FitThinParts, TooFewNodesForTheThinPartsWarnsWithThePlaceAndTheNodesNeeded)

@@ -124,7 +124,27 @@ IsoSurfacePoints iso_surface_points(const BlobField& field, glm::dvec3 lo, glm::
   return out;
 }
 
-FitError measure_fit(const BlobField& field, const MeshBvh& target, glm::dvec3 lo, glm::dvec3 hi, const MetricOptions& o)
+FitDistance::FitDistance(const BlobField& field, const IsoSurfacePoints& iso, double spacing, double diagonal)
+    : field_(field), grid_(iso.points, std::vector<double>(iso.points.size(), 0.0), 2 * spacing), max_step_(0.02 * diagonal)
+{
+}
+
+double FitDistance::operator()(glm::dvec3 p, glm::dvec3* projected, bool* newton) const
+{
+  double best = INFINITY;
+  glm::dvec3 x = p;
+  bool converged = field_.project_to_surface(x, max_step_);
+  if (converged) best = glm::length(x - p);
+  if (projected) *projected = converged ? x : p;
+  if (newton) *newton = converged;
+  uint32_t index;
+  double d;
+  if (grid_.nearest(p, index, d)) best = std::min(best, d);
+  return best;
+}
+
+FitError measure_fit(const BlobField& field, const MeshBvh& target, glm::dvec3 lo, glm::dvec3 hi, const MetricOptions& o,
+                     MeasuredSurface* surface)
 {
   FitError err;
   double L = glm::length(hi - lo);
@@ -164,23 +184,20 @@ FitError measure_fit(const BlobField& field, const MeshBvh& target, glm::dvec3 l
   // target -> fit.
   std::mt19937_64 rng(o.seed);
   std::vector<SurfaceSample> ts = sample_surface(target.mesh(), o.target_samples, rng);
-  SphereGrid iso_grid(iso.points, std::vector<double>(iso.points.size(), 0.0), 2 * h);
+  FitDistance distance(field, iso, h, L);
   std::vector<double> d_target(ts.size());
   std::vector<char> none(ts.size(), 0);
   std::vector<double> angle(ts.size(), -1);
   parallel_for(ts.size(), o.threads, [&](size_t i) {
-    double best = INFINITY;
-    glm::dvec3 x = ts[i].point;
-    if (field.project_to_surface(x, 0.02 * L)) {
-      best = glm::length(x - ts[i].point);
+    glm::dvec3 x;
+    bool newton = false;
+    double best = distance(ts[i].point, &x, &newton);
+    if (newton) {
       glm::dvec3 g;
       field.value_gradient(x, g);
       if (glm::length(g) > 0)
         angle[i] = std::acos(std::clamp(-glm::dot(glm::normalize(g), ts[i].normal), -1.0, 1.0)) * 180 / M_PI;
     }
-    uint32_t index;
-    double d;
-    if (iso_grid.nearest(ts[i].point, index, d)) best = std::min(best, d);
     if (!std::isfinite(best)) {
       none[i] = 1;
       best = L;
@@ -207,6 +224,10 @@ FitError measure_fit(const BlobField& field, const MeshBvh& target, glm::dvec3 l
   }
   err.rms = std::sqrt(0.5 * (err.target_to_fit.rms * err.target_to_fit.rms + err.fit_to_target.rms * err.fit_to_target.rms));
   err.hausdorff = std::max(err.target_to_fit.max, err.fit_to_target.max);
+  if (surface) {
+    surface->iso = std::move(iso);
+    surface->spacing = h;
+  }
   return err;
 }
 

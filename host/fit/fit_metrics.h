@@ -54,7 +54,29 @@ struct IsoSurfacePoints {
 };
 IsoSurfacePoints iso_surface_points(const BlobField& field, glm::dvec3 lo, glm::dvec3 hi, double spacing, int threads);
 
+// The distance from a point to the fitted surface F = T: the shorter of a Newton projection
+// along the gradient and the nearest iso-surface point (both end on F = T, so each is an
+// upper bound); INFINITY when neither finds the surface.
+class FitDistance {
+ public:
+  // iso: the points of iso_surface_points at grid spacing `spacing`; both must outlive this.
+  FitDistance(const BlobField& field, const IsoSurfacePoints& iso, double spacing, double diagonal);
+  // projected (optional): the Newton projection's end, or p when it did not converge.
+  double operator()(glm::dvec3 p, glm::dvec3* projected = nullptr, bool* newton = nullptr) const;
+
+ private:
+  const BlobField& field_;
+  SphereGrid grid_;
+  double max_step_;
+};
+
+// The measurement's fitted surface, kept for a later look (the comparison image's error panel).
+struct MeasuredSurface {
+  IsoSurfacePoints iso;
+  double spacing = 0;
+};
+
 FitError measure_fit(const BlobField& field, const MeshBvh& target, glm::dvec3 lo, glm::dvec3 hi,
-                     const MetricOptions& options);
+                     const MetricOptions& options, MeasuredSurface* surface = nullptr);
 
 }  // namespace bc::fit

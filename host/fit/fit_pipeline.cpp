@@ -10,10 +10,12 @@
 #include "cl/cl_runtime.h"
 #include "core/error.h"
 #include "fit/blob_field.h"
+#include "fit/comparison_image.h"
 #include "fit/fit_scene.h"
 #include "fit/mesh_bvh.h"
 #include "fit/mesh_preview.h"
 #include "fit/node_placement.h"
+#include "fit/parallel_for.h"
 #include "fit/procedural_meshes.h"
 #include "io/atomic_file.h"
 #include "io/image_output.h"
@@ -84,8 +86,11 @@ FitOutcome run_fit(const FitRequest& rq, std::ostream* progress, std::ostream* w
       // The inscribed balls' centres lie on the medial axis, inside the target: as inside
       // samples they ask for F > T all along each thin part's axis, which keeps a leg one
       // piece where its surface samples alone would accept a string of beads.
-      for (const MedialBall& b : balls) samples.volume.push_back({b.centre, 1, b.radius, true});
-      out.axis_samples = balls.size();
+      std::vector<MedialBall> axis = spaced_balls(balls, rq.axis_spacing);
+      std::vector<MedialBall> bridges = bridge_balls(bvh, axis, L);
+      axis.insert(axis.end(), bridges.begin(), bridges.end());
+      for (const MedialBall& b : axis) samples.volume.push_back({b.centre, 1, b.radius, true});
+      out.axis_samples = axis.size();
     }
     BallChoice choice = choose_covering_balls(balls, samples, wanted, rq.target, rq.relative_tolerance);
     out.nodes_for_thin_parts = choice.nodes_for_thin_parts;
@@ -127,21 +132,31 @@ FitOutcome run_fit(const FitRequest& rq, std::ostream* progress, std::ostream* w
   BlobField field(rq.fit.field, out.result.nodes);
   MetricOptions mo = rq.metrics;
   mo.threads = rq.fit.threads;
-  out.error = measure_fit(field, bvh, out.mesh.lo, out.mesh.hi, mo);
+  MeasuredSurface measured;
+  out.error = measure_fit(field, bvh, out.mesh.lo, out.mesh.hi, mo, &measured);
   out.metric_seconds = since(t);
 
-  // Image: target (CPU ray caster) | fit (DeviceRenderer), same camera.
+  // Image: target (CPU ray caster) | fit (DeviceRenderer) | error on the target, same camera.
   if (!rq.image_path.empty()) {
     t = Clock::now();
     FrameSetup frame = prepare_frame(out.scene);
     ClRuntime runtime(rq.device);
     DeviceRenderer renderer(runtime);
     RenderedImage fitted = renderer.render(frame);
-    RenderedImage target = render_mesh(bvh, frame, out.scene.camera.position, rq.fit.threads);
-    write_image(rq.image_path, side_by_side(target, fitted));
+    std::vector<glm::dvec3> hits;
+    RenderedImage target = render_mesh(bvh, frame, out.scene.camera.position, rq.fit.threads, &hits);
+    FitDistance distance(field, measured.iso, measured.spacing, L);
+    std::vector<double> error(hits.size(), -1);
+    parallel_for(hits.size(), rq.fit.threads, [&](size_t k) {
+      if (target.pixels[k].status == BC_STATUS_MISS) return;
+      double d = distance(hits[k]);
+      error[k] = std::isfinite(d) ? d / L : INFINITY;
+    });
+    ComparisonNumbers numbers{out.error, out.mesh.components, out.result.nodes.size(), rq.error_full_scale};
+    write_image(rq.image_path, comparison_image(target, fitted, error_panel(target, error, rq.error_full_scale), numbers));
     out.image_seconds = since(t);
     if (progress)
-      *progress << "fit: image " << rq.image_path << " (target | fit on " << runtime.description() << ")\n";
+      *progress << "fit: image " << rq.image_path << " (target | fit on " << runtime.description() << " | error)\n";
   }
   out.total_seconds = since(t_start);
   if (!rq.report_path.empty()) write_file_atomically(rq.report_path, fit_report_json(rq, out));

@@ -25,9 +25,11 @@ struct FitRequest {
   double radius_scale = 0.9; // initial solo radius / distance to the surface
   double relative_tolerance = 0.5; // placement: cover tolerance cap, x the inscribed ball's radius
   bool axis_samples = true;  // the inscribed balls' centres join the inside samples
+  double axis_spacing = 0.5; // ... at least this x their radius apart
   int calibration_sweeps = 40; // per-node radius calibration after the common factor (0: none)
   glm::dvec3 view{0.45, 0.3, 1.0};  // camera direction from the target's centre
-  int image_size = 512;      // camera width and height of the written scene and of each image half
+  int image_size = 512;      // camera width and height of the written scene and of each image panel
+  double error_full_scale = 0.01; // the error panel's red: this x the diagonal or more
   std::string device;        // OpenCL device selector for the image
   FitOptions fit;
   SamplingOptions sampling;

@@ -91,15 +91,25 @@ FitResult fit_nodes(const FitSamples& samples, const std::vector<SceneNode>& ini
     ceres::Problem problem(problem_options);
     std::vector<uint32_t> reached;
     std::vector<double*> blocks;
+    SampleNodes sample_nodes;
+    sample_nodes.fitted = {o.fit_centres, o.fit_strengths};
+    const bool all_fitted = o.fit_centres && o.fit_strengths;
     size_t unreached = 0, entries = 0, residual_blocks = 0;
     std::vector<ceres::ResidualBlockId> surface_ids, volume_ids;
     auto gather = [&](glm::dvec3 p) {
       grid.containing(p, reached);
       blocks.clear();
+      sample_nodes.count = static_cast<int>(reached.size());
+      sample_nodes.stored.clear();
       for (uint32_t n : reached) {
-        blocks.push_back(nodes[n].centre);
+        if (o.fit_centres) blocks.push_back(nodes[n].centre);
         blocks.push_back(&nodes[n].log_radius);
-        blocks.push_back(&nodes[n].strength);
+        if (o.fit_strengths) blocks.push_back(&nodes[n].strength);
+        if (!all_fitted) {
+          sample_nodes.stored.push_back(nodes[n].centre);
+          sample_nodes.stored.push_back(&nodes[n].log_radius);
+          sample_nodes.stored.push_back(&nodes[n].strength);
+        }
       }
       entries += reached.size();
       return !reached.empty();
@@ -110,7 +120,7 @@ FitResult fit_nodes(const FitSamples& samples, const std::vector<SceneNode>& ini
         continue;
       }
       surface_ids.push_back(
-          problem.AddResidualBlock(new SurfaceSampleCost(&ctx, s.point, s.normal, static_cast<int>(reached.size())),
+          problem.AddResidualBlock(new SurfaceSampleCost(&ctx, s.point, s.normal, sample_nodes),
                                    new ceres::HuberLoss(o.loss_scale), blocks));
       ++residual_blocks;
     }
@@ -120,10 +130,13 @@ FitResult fit_nodes(const FitSamples& samples, const std::vector<SceneNode>& ini
         continue;
       }
       volume_ids.push_back(
-          problem.AddResidualBlock(new VolumeSampleCost(&ctx, v.point, v.side, static_cast<int>(reached.size()),
+          problem.AddResidualBlock(new VolumeSampleCost(&ctx, v.point, v.side, sample_nodes,
                                                         v.on_axis ? o.axis_margin * v.depth / L : o.margin,
                                                         v.on_axis ? o.axis_weight : o.volume_weight),
-                                   new ceres::HuberLoss(o.loss_scale), blocks));
+                                   // The axis samples lie inside by construction (no outliers to
+                                   // be robust against), and under Huber a badly violated one,
+                                   // a thin part breaking, would pull no harder than a small one.
+                                   v.on_axis ? nullptr : new ceres::HuberLoss(o.loss_scale), blocks));
       ++residual_blocks;
     }
     if (residual_blocks == 0) fail("fit: no sample lies inside any node's support (the nodes miss the target)");
@@ -139,14 +152,10 @@ FitResult fit_nodes(const FitSamples& samples, const std::vector<SceneNode>& ini
           problem.SetParameterLowerBound(n.centre, a, n.centre[a] - travel[i]);
           problem.SetParameterUpperBound(n.centre, a, n.centre[a] + travel[i]);
         }
-      } else {
-        problem.SetParameterBlockConstant(n.centre);
       }
       if (o.fit_strengths) {
         problem.SetParameterLowerBound(&n.strength, 0, std::min(o.min_strength, n.strength));
         problem.SetParameterUpperBound(&n.strength, 0, std::max(o.max_strength, n.strength));
-      } else {
-        problem.SetParameterBlockConstant(&n.strength);
       }
     }
 
@@ -156,7 +165,7 @@ FitResult fit_nodes(const FitSamples& samples, const std::vector<SceneNode>& ini
     so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
     so.max_num_iterations = round == o.rounds ? remaining : std::min(remaining, o.round_iterations);
     so.num_threads = o.threads;
-    so.function_tolerance = 1e-7;
+    so.function_tolerance = o.function_tolerance;
     so.gradient_tolerance = 1e-12;
     so.parameter_tolerance = 1e-9;
     so.logging_type = ceres::SILENT;

@@ -18,6 +18,9 @@ struct FitOptions {
   int max_iterations = 100;     // over all rounds
   int rounds = 8;
   int round_iterations = 15;    // at most per round, so the supports are re-binned often
+  // A round ends when an iteration lowers the cost by less than this fraction: on the bunny
+  // the iterations past 1e-4 (half of 100) moved the RMS by 0.001% of the diagonal.
+  double function_tolerance = 1e-4;
   double distance_weight = 1;
   double normal_weight = 0.02;
   double volume_weight = 1;

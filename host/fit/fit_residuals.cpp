@@ -1,21 +1,15 @@
 #include "fit/fit_residuals.h"
 
 #include <cmath>
+#include <utility>
+
+#include "core/error.h"
 
 #include "fit/kernel_taylor.h"
 
 namespace bc::fit {
 namespace {
 
-void set_block_sizes(std::vector<int32_t>* sizes, int node_count)
-{
-  sizes->clear();
-  for (int m = 0; m < node_count; ++m) {
-    sizes->push_back(3);
-    sizes->push_back(1);
-    sizes->push_back(1);
-  }
-}
 
 // Writes d(residual row)/d(node m's parameters) into the Jacobian blocks that Ceres asked for.
 void write_jacobian_row(double** jacobians, int m, int row, const std::array<double, kNodeParameters>& d)
@@ -30,8 +24,52 @@ void write_jacobian_row(double** jacobians, int m, int row, const std::array<dou
 }
 
 thread_local SampleField tls_field;
+thread_local std::vector<double*> tls_jacobians;
 
 }  // namespace
+
+SampleCost::SampleCost(const ResidualContext* ctx, int residuals, SampleNodes nodes) : ctx_(ctx), nodes_(std::move(nodes))
+{
+  bool all = nodes_.fitted.centre && nodes_.fitted.strength;
+  if (!all && nodes_.stored.size() != static_cast<size_t>(kNodeBlocks * nodes_.count))
+    fail("fit: a sample's constant node blocks are missing (", nodes_.stored.size(), " for ", nodes_.count, " nodes)");
+  set_num_residuals(residuals);
+  std::vector<int32_t>* sizes = mutable_parameter_block_sizes();
+  for (int m = 0; m < nodes_.count; ++m) {
+    if (nodes_.fitted.centre) sizes->push_back(3);
+    sizes->push_back(1);
+    if (nodes_.fitted.strength) sizes->push_back(1);
+  }
+}
+
+void SampleCost::field_at(glm::dvec3 x, double const* const* parameters, double** jacobians, SampleField& out,
+                          std::vector<double*>& full_jacobians) const
+{
+  const FittedBlocks& f = nodes_.fitted;
+  full_jacobians.clear();
+  if (f.centre && f.strength) {
+    evaluate_sample_field(*ctx_, x, parameters, nodes_.count, jacobians != nullptr, out);
+    if (jacobians) full_jacobians.assign(jacobians, jacobians + kNodeBlocks * nodes_.count);
+    return;
+  }
+  thread_local std::vector<const double*> full;
+  full.resize(kNodeBlocks * nodes_.count);
+  if (jacobians) full_jacobians.assign(kNodeBlocks * nodes_.count, nullptr);
+  int k = 0;
+  for (int m = 0; m < nodes_.count; ++m)
+    for (int b = 0; b < kNodeBlocks; ++b) {
+      bool is_parameter = b == 1 || (b == 0 ? f.centre : f.strength);
+      int slot = kNodeBlocks * m + b;
+      if (!is_parameter) {
+        full[slot] = nodes_.stored[slot];
+        continue;
+      }
+      full[slot] = parameters[k];
+      if (jacobians) full_jacobians[slot] = jacobians[k];
+      ++k;
+    }
+  evaluate_sample_field(*ctx_, x, full.data(), nodes_.count, jacobians != nullptr, out);
+}
 
 void evaluate_sample_field(const ResidualContext& ctx, glm::dvec3 x, double const* const* parameters, int node_count,
                            bool derivatives, SampleField& out)
@@ -113,17 +151,15 @@ void evaluate_sample_field(const ResidualContext& ctx, glm::dvec3 x, double cons
   }
 }
 
-SurfaceSampleCost::SurfaceSampleCost(const ResidualContext* ctx, glm::dvec3 point, glm::dvec3 normal, int node_count)
-    : ctx_(ctx), point_(point), normal_(normal), nodes_(node_count)
+SurfaceSampleCost::SurfaceSampleCost(const ResidualContext* ctx, glm::dvec3 point, glm::dvec3 normal, SampleNodes nodes)
+    : SampleCost(ctx, 4, std::move(nodes)), point_(point), normal_(normal)
 {
-  set_num_residuals(4);
-  set_block_sizes(mutable_parameter_block_sizes(), node_count);
 }
 
 bool SurfaceSampleCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const
 {
   SampleField& sf = tls_field;
-  evaluate_sample_field(*ctx_, point_, parameters, nodes_, jacobians != nullptr, sf);
+  field_at(point_, parameters, jacobians, sf, tls_jacobians);
   const ResidualContext& c = *ctx_;
   double g0 = c.gradient_floor;
   double gs2 = glm::dot(sf.g, sf.g) + g0 * g0, gs = std::sqrt(gs2);
@@ -132,31 +168,30 @@ bool SurfaceSampleCost::Evaluate(double const* const* parameters, double* residu
   residuals[0] = wd * e / gs;
   for (int r = 0; r < 3; ++r) residuals[1 + r] = wn * (sf.g[r] / gs + normal_[r]);
   if (!jacobians) return std::isfinite(residuals[0]);
-  for (int m = 0; m < nodes_; ++m) {
+  double** jac = tls_jacobians.data();
+  for (int m = 0; m < nodes_.count; ++m) {
     std::array<double, kNodeParameters> row0, row[3];
     for (int p = 0; p < kNodeParameters; ++p) {
       double g_dg = sf.g.x * sf.dg[m][0][p] + sf.g.y * sf.dg[m][1][p] + sf.g.z * sf.dg[m][2][p];
       row0[p] = wd * (sf.df[m][p] / gs - e * g_dg / (gs2 * gs));
       for (int r = 0; r < 3; ++r) row[r][p] = wn * (sf.dg[m][r][p] / gs - sf.g[r] * g_dg / (gs2 * gs));
     }
-    write_jacobian_row(jacobians, m, 0, row0);
-    for (int r = 0; r < 3; ++r) write_jacobian_row(jacobians, m, 1 + r, row[r]);
+    write_jacobian_row(jac, m, 0, row0);
+    for (int r = 0; r < 3; ++r) write_jacobian_row(jac, m, 1 + r, row[r]);
   }
   return std::isfinite(residuals[0]);
 }
 
-VolumeSampleCost::VolumeSampleCost(const ResidualContext* ctx, glm::dvec3 point, int side, int node_count, double margin,
+VolumeSampleCost::VolumeSampleCost(const ResidualContext* ctx, glm::dvec3 point, int side, SampleNodes nodes, double margin,
                                    double weight)
-    : ctx_(ctx), point_(point), side_(side), nodes_(node_count), margin_(margin), weight_(weight)
+    : SampleCost(ctx, 1, std::move(nodes)), point_(point), side_(side), margin_(margin), weight_(weight)
 {
-  set_num_residuals(1);
-  set_block_sizes(mutable_parameter_block_sizes(), node_count);
 }
 
 bool VolumeSampleCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const
 {
   SampleField& sf = tls_field;
-  evaluate_sample_field(*ctx_, point_, parameters, nodes_, jacobians != nullptr, sf);
+  field_at(point_, parameters, jacobians, sf, tls_jacobians);
   const ResidualContext& c = *ctx_;
   double g0 = c.gradient_floor;
   double gs2 = glm::dot(sf.g, sf.g) + g0 * g0, gs = std::sqrt(gs2);
@@ -166,13 +201,14 @@ bool VolumeSampleCost::Evaluate(double const* const* parameters, double* residua
   residuals[0] = active ? weight_ * (margin_ - signed_distance) : 0;
   if (!jacobians) return std::isfinite(residuals[0]);
   double w = active ? -weight_ * side_ * c.inv_diagonal : 0;
-  for (int m = 0; m < nodes_; ++m) {
+  double** jac = tls_jacobians.data();
+  for (int m = 0; m < nodes_.count; ++m) {
     std::array<double, kNodeParameters> row;
     for (int p = 0; p < kNodeParameters; ++p) {
       double g_dg = sf.g.x * sf.dg[m][0][p] + sf.g.y * sf.dg[m][1][p] + sf.g.z * sf.dg[m][2][p];
       row[p] = w * (sf.df[m][p] / gs - e * g_dg / (gs2 * gs));
     }
-    write_jacobian_row(jacobians, m, 0, row);
+    write_jacobian_row(jac, m, 0, row);
   }
   return std::isfinite(residuals[0]);
 }

@@ -1,7 +1,8 @@
 #pragma once
 // The fit's residuals as Ceres cost functions with analytic Jacobians. Each residual block
 // belongs to one sample and touches only the nodes whose (padded) support reaches it; per
-// node it takes three parameter blocks: centre (3), log R (1) and strength s (1).
+// node it has three blocks: centre (3), log R (1) and strength s (1). Only the fitted ones
+// are Ceres parameter blocks; the others are constants read from the nodes' storage.
 //
 //   surface sample x, normal n:  r0 = w_d (F - T) / (|G|~ L)        (first-order distance, x 1/L)
 //                                r1..3 = w_n (G / |G|~ + n)          (G = grad F points inward)
@@ -40,28 +41,57 @@ struct SampleField {
 void evaluate_sample_field(const ResidualContext& ctx, glm::dvec3 x, double const* const* parameters, int node_count,
                            bool derivatives, SampleField& out);
 
-class SurfaceSampleCost : public ceres::CostFunction {
- public:
-  SurfaceSampleCost(const ResidualContext* ctx, glm::dvec3 point, glm::dvec3 normal, int node_count);
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
-
- private:
-  const ResidualContext* ctx_;
-  glm::dvec3 point_, normal_;
-  int nodes_;
+// Which of each node's blocks the solver varies (log R always). A radii-only fit hands Ceres
+// one block per node instead of three: its per-block bookkeeping, not the field, was most of
+// the Jacobian time.
+struct FittedBlocks {
+  bool centre = true, strength = true;
+  int per_node() const { return 1 + centre + strength; }
 };
 
-class VolumeSampleCost : public ceres::CostFunction {
+// The nodes a sample reaches: with `fitted` all true, every block is a parameter and
+// `stored` may be empty; otherwise `stored` holds each node's centre, log R and strength
+// pointers (3 per node, the nodes' own storage) and the parameter blocks are the fitted ones
+// of each node, in that order.
+struct SampleNodes {
+  int count = 0;
+  FittedBlocks fitted;
+  std::vector<const double*> stored;
+};
+
+class SampleCost : public ceres::CostFunction {
+ protected:
+  SampleCost(const ResidualContext* ctx, int residuals, SampleNodes nodes);
+  // The field at x in the three-blocks-per-node layout; `full_jacobians` gets that layout's
+  // Jacobian pointers (nullptr for a constant block), or is left empty when jacobians is null.
+  void field_at(glm::dvec3 x, double const* const* parameters, double** jacobians, SampleField& out,
+                std::vector<double*>& full_jacobians) const;
+  const ResidualContext* ctx_;
+  SampleNodes nodes_;
+};
+
+class SurfaceSampleCost : public SampleCost {
  public:
-  // margin: m for this sample (in units of L); weight: w_v for this sample
-  VolumeSampleCost(const ResidualContext* ctx, glm::dvec3 point, int side, int node_count, double margin, double weight);
+  SurfaceSampleCost(const ResidualContext* ctx, glm::dvec3 point, glm::dvec3 normal, SampleNodes nodes);
+  SurfaceSampleCost(const ResidualContext* ctx, glm::dvec3 point, glm::dvec3 normal, int node_count)
+      : SurfaceSampleCost(ctx, point, normal, SampleNodes{node_count, {}, {}}) {}
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
  private:
-  const ResidualContext* ctx_;
+  glm::dvec3 point_, normal_;
+};
+
+class VolumeSampleCost : public SampleCost {
+ public:
+  // margin: m for this sample (in units of L); weight: w_v for this sample
+  VolumeSampleCost(const ResidualContext* ctx, glm::dvec3 point, int side, SampleNodes nodes, double margin, double weight);
+  VolumeSampleCost(const ResidualContext* ctx, glm::dvec3 point, int side, int node_count, double margin, double weight)
+      : VolumeSampleCost(ctx, point, side, SampleNodes{node_count, {}, {}}, margin, weight) {}
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
   glm::dvec3 point_;
   int side_;
-  int nodes_;
   double margin_, weight_;
 };
 

@@ -1,17 +1,18 @@
 #include "fit/mesh_preview.h"
 
-#include "core/error.h"
 #include "fit/parallel_for.h"
 
 namespace bc::fit {
 
-RenderedImage render_mesh(const MeshBvh& bvh, const FrameSetup& frame, glm::dvec3 camera_position, int threads)
+RenderedImage render_mesh(const MeshBvh& bvh, const FrameSetup& frame, glm::dvec3 camera_position, int threads,
+                          std::vector<glm::dvec3>* hits)
 {
   const RenderParams& p = frame.params;
   RenderedImage img;
   img.width = p.width;
   img.height = p.height;
   img.pixels.resize(static_cast<size_t>(p.width) * p.height);
+  if (hits) hits->assign(img.pixels.size(), camera_position);
   parallel_for(static_cast<size_t>(p.height), threads, [&](size_t j) {
     for (int i = 0; i < p.width; ++i) {
       glm::dvec3 dir = cpu64::camera_ray(&p, i, static_cast<int>(j));
@@ -22,6 +23,7 @@ RenderedImage render_mesh(const MeshBvh& bvh, const FrameSetup& frame, glm::dvec
         res.status = BC_STATUS_NEWTON;
         res.t = hit.t;
         res.normal = bvh.face_normal(hit.triangle);
+        if (hits) (*hits)[j * p.width + i] = camera_position + hit.t * dir;
       }
       cpu64::real4 c = cpu64::shade(&p, res, dir);
       PixelResult& out = img.pixels[j * p.width + i];
@@ -34,22 +36,6 @@ RenderedImage render_mesh(const MeshBvh& bvh, const FrameSetup& frame, glm::dvec
   });
   img.stats = summarize(img.pixels);
   return img;
-}
-
-RenderedImage side_by_side(const RenderedImage& left, const RenderedImage& right)
-{
-  if (left.height != right.height) fail("side-by-side image: heights differ (", left.height, " and ", right.height, ")");
-  RenderedImage out;
-  out.width = left.width + right.width;
-  out.height = left.height;
-  out.pixels.resize(static_cast<size_t>(out.width) * out.height);
-  for (int j = 0; j < out.height; ++j) {
-    for (int i = 0; i < left.width; ++i) out.pixels[static_cast<size_t>(j) * out.width + i] = left.pixels[static_cast<size_t>(j) * left.width + i];
-    for (int i = 0; i < right.width; ++i)
-      out.pixels[static_cast<size_t>(j) * out.width + left.width + i] = right.pixels[static_cast<size_t>(j) * right.width + i];
-  }
-  out.stats = summarize(out.pixels);
-  return out;
 }
 
 }  // namespace bc::fit

@@ -169,6 +169,55 @@ double largest_eigen(const glm::dmat3& m, glm::dvec3& v)
 
 }  // namespace
 
+std::vector<MedialBall> spaced_balls(const std::vector<MedialBall>& balls, double spacing)
+{
+  std::vector<size_t> order(balls.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return balls[a].radius < balls[b].radius; });
+  std::vector<MedialBall> kept;
+  for (size_t i : order) {
+    const MedialBall& b = balls[i];
+    double reach2 = spacing * spacing * b.radius * b.radius;
+    bool crowded = false;
+    for (const MedialBall& k : kept)
+      if (glm::dot(k.centre - b.centre, k.centre - b.centre) < reach2) {
+        crowded = true;
+        break;
+      }
+    if (!crowded) kept.push_back(b);
+  }
+  return kept;
+}
+
+std::vector<MedialBall> bridge_balls(const MeshBvh& bvh, const std::vector<MedialBall>& balls, double diagonal)
+{
+  std::vector<glm::dvec3> centres;
+  double largest = 0;
+  for (const MedialBall& b : balls) {
+    centres.push_back(b.centre);
+    largest = std::max(largest, b.radius);
+  }
+  SphereGrid grid(centres, std::vector<double>(centres.size(), 0.0), diagonal / 64);
+  std::vector<MedialBall> bridges;
+  std::vector<uint32_t> near, between;
+  for (size_t a = 0; a < balls.size(); ++a) {
+    grid.within(balls[a].centre, balls[a].radius + std::min(balls[a].radius, largest), near);
+    for (uint32_t b : near) {
+      if (b <= a) continue;
+      double d = glm::length(centres[b] - centres[a]);
+      double r_small = std::min(balls[a].radius, balls[b].radius);
+      if (d >= balls[a].radius + balls[b].radius || d <= r_small) continue;
+      glm::dvec3 mid = 0.5 * (centres[a] + centres[b]);
+      grid.within(mid, 0.5 * d, between);
+      bool open = true;
+      for (uint32_t k : between)
+        if (k != a && k != b && glm::length(centres[k] - mid) < 0.5 * d) open = false;
+      if (open) bridges.push_back({mid, bvh.closest_point(mid).distance, balls[a].surface_sample});
+    }
+  }
+  return bridges;
+}
+
 std::vector<char> balls_on_tubes(const std::vector<MedialBall>& candidates, double diagonal)
 {
   std::vector<glm::dvec3> centres;

@@ -25,6 +25,20 @@ struct MedialBall {
 // a hole) or are tiny are dropped.
 std::vector<MedialBall> medial_balls(const MeshBvh& bvh, const FitSamples& samples, size_t count, int threads);
 
+// The balls, thinned so that no kept ball's centre lies within `spacing` x its radius of
+// another kept centre (smallest balls first, so thin parts keep theirs): neighbouring
+// surface samples give nearly the same inscribed ball, and as inside samples these
+// duplicates only cost solver time.
+std::vector<MedialBall> spaced_balls(const std::vector<MedialBall>& balls, double spacing);
+
+// Inside points between overlapping balls that nothing else lies between: the midpoint of
+// two balls whose centres are d apart, d < r_a + r_b and d > min(r_a, r_b), with no other
+// ball's centre within d / 2 of it (the segment between the centres lies inside their
+// union), with its exact distance to the surface. Along a leg the ball centres can lie a few
+// radii apart, and without these the axis samples left the fitted field free to dip below T
+// between them, breaking the leg.
+std::vector<MedialBall> bridge_balls(const MeshBvh& bvh, const std::vector<MedialBall>& balls, double diagonal);
+
 // Which balls lie on a tube (a leg, a tail, a bar: their neighbours within twice their
 // radius line up along one direction) rather than on a sheet or in a blob.
 std::vector<char> balls_on_tubes(const std::vector<MedialBall>& candidates, double diagonal);

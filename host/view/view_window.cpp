@@ -20,7 +20,7 @@
 #include "render/sph_volumes.h"
 #include "scene/scene_writer.h"
 #include "view/display_path.h"
-#include "view/overlay_font.h"
+#include "io/bitmap_font.h"
 #include "view/screenshot.h"
 
 namespace bc {

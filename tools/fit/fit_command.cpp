@@ -23,13 +23,15 @@ const char* kFitUsage =
     "  --fit-centres         optimize the centres too (default: radii only)\n"
     "  --fit-strengths       optimize the strengths too\n"
     "  --report REPORT.json  node count, iterations, times, RMS and Hausdorff error\n"
-    "  --image OUT.png       the target (CPU ray caster) and the fit (OpenCL) side by side\n"
+    "  --image OUT.png       target (CPU ray caster) | fit (OpenCL) | target coloured by its distance to the fit, labelled\n"
+    "  --error-scale P       the error colours' full scale (red), % of the diagonal (default 1)\n"
     "  --size N              camera width and height (default 512)\n"
     "  --view X,Y,Z          camera direction from the target's centre (default 0.45,0.3,1)\n"
     "  --seed S              sampling seed (default 1)\n"
     "  --samples N           surface samples; as many volume samples (default 6000)\n"
     "  --iterations N        solver iterations over all rounds (default 100)\n"
     "  --rounds N            re-binning rounds (default 8)\n"
+    "  --tolerance X         stop when an iteration lowers the cost by less than X of it (default 1e-4)\n"
     "  --normal-weight W     weight of the normal-alignment residuals (default 0.02)\n"
     "  --volume-weight W     weight of the inside/outside hinge residuals (default 1)\n"
     "  --loss-scale S        Huber loss scale, fraction of the diagonal (default 0.01)\n"
@@ -37,6 +39,7 @@ const char* kFitUsage =
     "  --thin-tolerance K    placement on thin parts: a ball covers the surface within K x its radius (default 0.5)\n"
     "  --axis-weight W       weight of the medial-axis inside residuals (default 10)\n"
     "  --no-axis-samples     do not add the inscribed balls' centres as inside samples\n"
+    "  --axis-spacing K      axis samples at least K x their ball's radius apart (default 0.5)\n"
     "  --calibration-sweeps N  per-node radius calibration sweeps after the common factor (default 40; 0: none)\n"
     "  --metric-grid N       grid cells along the longest side for the error (default 160)\n"
     "  --threads N           solver and sampling threads (default 2)\n"
@@ -113,7 +116,8 @@ int run_fit_command(const std::vector<std::string>& argv)
       if (std::sscanf(v.c_str(), "%lf,%lf,%lf%c", &x, &y, &z, &tail) != 3 || !(x * x + y * y + z * z > 0))
         fail("fit: --view: '", v, "' is not a non-zero direction X,Y,Z");
       rq.view = {x, y, z};
-    } else if (a == "--size") rq.image_size = static_cast<int>(args.integer(a, 8, 8192));
+    } else if (a == "--error-scale") rq.error_full_scale = args.number(a, 1e-6, 1e3) / 100;
+    else if (a == "--size") rq.image_size = static_cast<int>(args.integer(a, 8, 8192));
     else if (a == "--seed") rq.seed = static_cast<uint64_t>(args.integer(a, 0, 1LL << 62));
     else if (a == "--samples") {
       int n = static_cast<int>(args.integer(a, 10, 10000000));
@@ -121,11 +125,13 @@ int run_fit_command(const std::vector<std::string>& argv)
       rq.sampling.volume_samples = n;
     } else if (a == "--iterations") rq.fit.max_iterations = static_cast<int>(args.integer(a, 0, 100000));
     else if (a == "--rounds") rq.fit.rounds = static_cast<int>(args.integer(a, 1, 100));
+    else if (a == "--tolerance") rq.fit.function_tolerance = args.number(a, 1e-16, 1);
     else if (a == "--normal-weight") rq.fit.normal_weight = args.number(a, 0, 1e6);
     else if (a == "--volume-weight") rq.fit.volume_weight = args.number(a, 0, 1e6);
     else if (a == "--loss-scale") rq.fit.loss_scale = args.number(a, 1e-9, 1e3);
     else if (a == "--radius-scale") rq.radius_scale = args.number(a, 0.01, 100);
     else if (a == "--no-axis-samples") rq.axis_samples = false;
+    else if (a == "--axis-spacing") rq.axis_spacing = args.number(a, 0, 100);
     else if (a == "--axis-weight") rq.fit.axis_weight = args.number(a, 0, 1e6);
     else if (a == "--thin-tolerance") rq.relative_tolerance = args.number(a, 0.01, 100);
     else if (a == "--calibration-sweeps") rq.calibration_sweeps = static_cast<int>(args.integer(a, 0, 10000));

@@ -1,7 +1,7 @@
 #pragma once
-// A built-in 5x7 bitmap font for the viewer's overlay (no font dependency): text becomes
-// pixel rectangles, which the window fills with OpenGL. Lower case is drawn as upper case;
-// characters outside the font as '?'.
+// A built-in 5x7 bitmap font (no font dependency): text becomes pixel rectangles, which the
+// viewer's overlay fills with OpenGL and the fit's comparison image paints into its pixels.
+// Lower case is drawn as upper case; characters outside the font as '?'.
 #include <string>
 #include <vector>
 

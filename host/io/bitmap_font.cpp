@@ -1,4 +1,4 @@
-#include "view/overlay_font.h"
+#include "io/bitmap_font.h"
 
 #include <algorithm>
 #include <cctype>
