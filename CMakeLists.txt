@@ -82,6 +82,7 @@ add_library(blobcast_core_objects OBJECT
   host/io/png_file.cpp
   host/io/exr_file.cpp
   host/io/atomic_file.cpp
+  host/io/bitmap_font.cpp
   host/scene/scene_writer.cpp
   host/io/ply_file.cpp
   host/io/particle_reader.cpp
@@ -124,7 +125,9 @@ add_library(blobcast_fit_objects OBJECT
   host/fit/fit_metrics.cpp
   host/fit/fit_scene.cpp
   host/fit/mesh_preview.cpp
-  host/fit/fit_pipeline.cpp)
+  host/fit/comparison_image.cpp
+  host/fit/fit_pipeline.cpp
+  host/fit/procedural_meshes.cpp)
 target_link_libraries(blobcast_fit_objects PUBLIC blobcast_core_objects Ceres::ceres)
 add_library(blobcast_fit STATIC)
 target_link_libraries(blobcast_fit PUBLIC blobcast_fit_objects blobcast_core)
@@ -146,7 +149,6 @@ add_library(blobcast_view_objects OBJECT
   host/view/camera_control.cpp
   host/view/view_controller.cpp
   host/view/event_script.cpp
-  host/view/overlay_font.cpp
   host/view/screenshot.cpp
   host/view/display_path.cpp
   host/view/view_window.cpp

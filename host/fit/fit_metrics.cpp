@@ -19,6 +19,44 @@ double percentile(std::vector<double> v, double fraction)
   return v[k];
 }
 
+// Union-find over the grid points with g > 0, joined to their +x, +y, +z neighbours.
+template <typename Position>
+void label_components(const std::vector<double>& g, const int n[3], Position position, IsoSurfacePoints& out)
+{
+  std::vector<uint32_t> parent(g.size());
+  auto root = [&](uint32_t v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  const size_t stride[3] = {1, static_cast<size_t>(n[0]), static_cast<size_t>(n[0]) * n[1]};
+  for (size_t v = 0; v < g.size(); ++v) parent[v] = static_cast<uint32_t>(v);
+  for (int k = 0; k < n[2]; ++k)
+    for (int j = 0; j < n[1]; ++j)
+      for (int i = 0; i < n[0]; ++i) {
+        size_t v = i * stride[0] + j * stride[1] + k * stride[2];
+        if (!(g[v] > 0)) continue;
+        const int coord[3] = {i, j, k};
+        for (int a = 0; a < 3; ++a)
+          if (coord[a] + 1 < n[a] && g[v + stride[a]] > 0) parent[root(static_cast<uint32_t>(v + stride[a]))] = root(static_cast<uint32_t>(v));
+      }
+  std::vector<std::pair<size_t, size_t>> parts;  // (cells, first grid point), per root
+  std::vector<int64_t> part_of(g.size(), -1);
+  for (size_t v = 0; v < g.size(); ++v) {
+    if (!(g[v] > 0)) continue;
+    uint32_t r = root(static_cast<uint32_t>(v));
+    if (part_of[r] < 0) {
+      part_of[r] = static_cast<int64_t>(parts.size());
+      parts.push_back({0, v});
+    }
+    ++parts[static_cast<size_t>(part_of[r])].first;
+  }
+  std::stable_sort(parts.begin(), parts.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (const auto& [cells, first] : parts) {
+    out.component_cells.push_back(cells);
+    out.component_at.push_back(position(first));
+  }
+}
+
 }  // namespace
 
 IsoSurfacePoints iso_surface_points(const BlobField& field, glm::dvec3 lo, glm::dvec3 hi, double h, int threads)
@@ -79,10 +117,34 @@ IsoSurfacePoints iso_surface_points(const BlobField& field, glm::dvec3 lo, glm::
     out.points.insert(out.points.end(), s.points.begin(), s.points.end());
     out.weights.insert(out.weights.end(), s.weights.begin(), s.weights.end());
   }
+  label_components(g, n, [&](size_t index) {
+    size_t nx = static_cast<size_t>(n[0]), ny = static_cast<size_t>(n[1]);
+    return at(static_cast<int>(index % nx), static_cast<int>(index / nx % ny), static_cast<int>(index / (nx * ny)));
+  }, out);
   return out;
 }
 
-FitError measure_fit(const BlobField& field, const MeshBvh& target, glm::dvec3 lo, glm::dvec3 hi, const MetricOptions& o)
+FitDistance::FitDistance(const BlobField& field, const IsoSurfacePoints& iso, double spacing, double diagonal)
+    : field_(field), grid_(iso.points, std::vector<double>(iso.points.size(), 0.0), 2 * spacing), max_step_(0.02 * diagonal)
+{
+}
+
+double FitDistance::operator()(glm::dvec3 p, glm::dvec3* projected, bool* newton) const
+{
+  double best = INFINITY;
+  glm::dvec3 x = p;
+  bool converged = field_.project_to_surface(x, max_step_);
+  if (converged) best = glm::length(x - p);
+  if (projected) *projected = converged ? x : p;
+  if (newton) *newton = converged;
+  uint32_t index;
+  double d;
+  if (grid_.nearest(p, index, d)) best = std::min(best, d);
+  return best;
+}
+
+FitError measure_fit(const BlobField& field, const MeshBvh& target, glm::dvec3 lo, glm::dvec3 hi, const MetricOptions& o,
+                     MeasuredSurface* surface)
 {
   FitError err;
   double L = glm::length(hi - lo);
@@ -99,6 +161,8 @@ FitError measure_fit(const BlobField& field, const MeshBvh& target, glm::dvec3 l
     while ((box.x / h + 2) * (box.y / h + 2) * (box.z / h + 2) > 3e7) h *= 1.2;
     iso = iso_surface_points(field, box_lo, box_hi, h, o.threads);
   }
+  err.components = iso.component_cells.size();
+  err.component_at = iso.component_at;
 
   // fit -> target.
   std::vector<double> d_fit(iso.points.size());
@@ -120,23 +184,20 @@ FitError measure_fit(const BlobField& field, const MeshBvh& target, glm::dvec3 l
   // target -> fit.
   std::mt19937_64 rng(o.seed);
   std::vector<SurfaceSample> ts = sample_surface(target.mesh(), o.target_samples, rng);
-  SphereGrid iso_grid(iso.points, std::vector<double>(iso.points.size(), 0.0), 2 * h);
+  FitDistance distance(field, iso, h, L);
   std::vector<double> d_target(ts.size());
   std::vector<char> none(ts.size(), 0);
   std::vector<double> angle(ts.size(), -1);
   parallel_for(ts.size(), o.threads, [&](size_t i) {
-    double best = INFINITY;
-    glm::dvec3 x = ts[i].point;
-    if (field.project_to_surface(x, 0.02 * L)) {
-      best = glm::length(x - ts[i].point);
+    glm::dvec3 x;
+    bool newton = false;
+    double best = distance(ts[i].point, &x, &newton);
+    if (newton) {
       glm::dvec3 g;
       field.value_gradient(x, g);
       if (glm::length(g) > 0)
         angle[i] = std::acos(std::clamp(-glm::dot(glm::normalize(g), ts[i].normal), -1.0, 1.0)) * 180 / M_PI;
     }
-    uint32_t index;
-    double d;
-    if (iso_grid.nearest(ts[i].point, index, d)) best = std::min(best, d);
     if (!std::isfinite(best)) {
       none[i] = 1;
       best = L;
@@ -163,6 +224,10 @@ FitError measure_fit(const BlobField& field, const MeshBvh& target, glm::dvec3 l
   }
   err.rms = std::sqrt(0.5 * (err.target_to_fit.rms * err.target_to_fit.rms + err.fit_to_target.rms * err.fit_to_target.rms));
   err.hausdorff = std::max(err.target_to_fit.max, err.fit_to_target.max);
+  if (surface) {
+    surface->iso = std::move(iso);
+    surface->spacing = h;
+  }
   return err;
 }
 

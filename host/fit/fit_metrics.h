@@ -29,6 +29,8 @@ struct FitError {
   double hausdorff = 0;  // the larger maximum
   double normal_mean_degrees = 0;  // angle between the target's normal and -grad F, at the projected points
   size_t unreached = 0;  // target points with no fitted surface anywhere (then distance = diagonal)
+  size_t components = 0; // connected parts of the fitted solid F > T (on the measurement grid)
+  std::vector<glm::dvec3> component_at;  // a point inside each, largest first
   int grid_resolution = 0;
 };
 
@@ -41,13 +43,40 @@ struct MetricOptions {
 
 // Points on F = T found on the sign-changing edges of a grid over the field's support box,
 // with area weights 1 / (|n_x| + |n_y| + |n_z|) (the crossings per unit area along the axes).
+// The same grid also gives the solid's connected components: grid points with F > T joined
+// along the grid's axes (6-connected, so parts joined only by a neck thinner than a cell
+// count apart).
 struct IsoSurfacePoints {
   std::vector<glm::dvec3> points;
   std::vector<double> weights;
+  std::vector<size_t> component_cells;   // grid points inside each component, largest first
+  std::vector<glm::dvec3> component_at;  // a grid point inside each component
 };
 IsoSurfacePoints iso_surface_points(const BlobField& field, glm::dvec3 lo, glm::dvec3 hi, double spacing, int threads);
 
+// The distance from a point to the fitted surface F = T: the shorter of a Newton projection
+// along the gradient and the nearest iso-surface point (both end on F = T, so each is an
+// upper bound); INFINITY when neither finds the surface.
+class FitDistance {
+ public:
+  // iso: the points of iso_surface_points at grid spacing `spacing`; both must outlive this.
+  FitDistance(const BlobField& field, const IsoSurfacePoints& iso, double spacing, double diagonal);
+  // projected (optional): the Newton projection's end, or p when it did not converge.
+  double operator()(glm::dvec3 p, glm::dvec3* projected = nullptr, bool* newton = nullptr) const;
+
+ private:
+  const BlobField& field_;
+  SphereGrid grid_;
+  double max_step_;
+};
+
+// The measurement's fitted surface, kept for a later look (the comparison image's error panel).
+struct MeasuredSurface {
+  IsoSurfacePoints iso;
+  double spacing = 0;
+};
+
 FitError measure_fit(const BlobField& field, const MeshBvh& target, glm::dvec3 lo, glm::dvec3 hi,
-                     const MetricOptions& options);
+                     const MetricOptions& options, MeasuredSurface* surface = nullptr);
 
 }  // namespace bc::fit

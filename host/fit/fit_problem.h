@@ -18,10 +18,15 @@ struct FitOptions {
   int max_iterations = 100;     // over all rounds
   int rounds = 8;
   int round_iterations = 15;    // at most per round, so the supports are re-binned often
+  // A round ends when an iteration lowers the cost by less than this fraction: on the bunny
+  // the iterations past 1e-4 (half of 100) moved the RMS by 0.001% of the diagonal.
+  double function_tolerance = 1e-4;
   double distance_weight = 1;
   double normal_weight = 0.02;
   double volume_weight = 1;
   double margin = 0;            // hinge margin for volume samples, x diagonal
+  double axis_margin = 0.5;     // medial-axis samples: hinge margin, x their depth
+  double axis_weight = 10;      // medial-axis samples: hinge weight
   double loss_scale = 0.01;     // Huber scale, x diagonal
   double support_growth = 0.2;  // a radius may grow by this fraction per round
   double centre_travel = 0.1;   // a centre may move this fraction of its radius per round
