@@ -9,9 +9,9 @@
 #include <fstream>
 #include <sstream>
 
-#include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
 
+#include "io/png_file.h"
 #include "cli_runner.h"
 #include "fit/comparison_image.h"
 #include "fit_test_meshes.h"
@@ -143,13 +143,12 @@ struct Rgb8Image {
 
 Rgb8Image read_png(const fs::path& path)
 {
-  auto in = OIIO::ImageInput::open(path.string());
-  if (!in) throw std::runtime_error("cannot open " + path.string());
+  PngImage png = read_png_rgba8(path.string());
   Rgb8Image img;
-  img.width = in->spec().width;
-  img.height = in->spec().height;
-  img.rgb.resize(static_cast<size_t>(img.width) * img.height * 3);
-  in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, img.rgb.data());
+  img.width = png.width;
+  img.height = png.height;
+  img.rgb.reserve(static_cast<size_t>(img.width) * img.height * 3);
+  for (size_t k = 0; k < png.rgba.size(); k += 4) img.rgb.insert(img.rgb.end(), &png.rgba[k], &png.rgba[k + 3]);
   return img;
 }
 
