@@ -72,12 +72,7 @@ TEST_P(RandomScenes, DeviceMatchesHostReference)
   EXPECT_LE(exact.far_depth, int(pixels / 500)) << "worst depth difference " << exact.worst_depth;
 }
 
-INSTANTIATE_TEST_SUITE_P(AllKernels, RandomScenes,
-                         ::testing::Combine(::testing::Range(0, 5), ::testing::Values(BC_MODE_SUM, BC_MODE_RATIO)),
-                         [](const ::testing::TestParamInfo<std::tuple<int, int>>& info) {
-                           return std::string(kernel_name(std::get<0>(info.param))) + "_" +
-                                  mode_name(std::get<1>(info.param));
-                         });
+INSTANTIATE_TEST_SUITE_P(AllKernels, RandomScenes, all_kernels_and_modes(), kernel_mode_test_name);
 
 // Every node lands in each tile its projected support touches: compared with the exact
 // per-pixel test (does the pixel's ray meet the support sphere?), binning never misses one.

@@ -79,12 +79,7 @@ TEST_P(FarCamera, ExactAndNewtonAcceptedAtEveryDistance)
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(AllKernels, FarCamera,
-                         ::testing::Combine(::testing::Range(0, 5), ::testing::Values(BC_MODE_SUM, BC_MODE_RATIO)),
-                         [](const ::testing::TestParamInfo<std::tuple<int, int>>& info) {
-                           return std::string(kernel_name(std::get<0>(info.param))) + "_" +
-                                  mode_name(std::get<1>(info.param));
-                         });
+INSTANTIATE_TEST_SUITE_P(AllKernels, FarCamera, all_kernels_and_modes(), kernel_mode_test_name);
 
 }  // namespace
 }  // namespace bc::test

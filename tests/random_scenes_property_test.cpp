@@ -128,7 +128,8 @@ TEST(RandomScenes, DefaultMethodHasNoWrongPixelsAgainstTheIndependentJudge)
                     << e.unresolved << "; first: pixel " << e.first_wrong % img.width << "," << e.first_wrong / img.width
                     << " " << e.first_wrong_kind << " (" << e.first_wrong_distance << " local radii from F = T), t "
                     << e.first_wrong_t << " against " << e.first_wrong_reference_t
-                    << " (median radius " << prepare_frame(s).median_radius << "); written to " << path;
+                    << " (median radius " << prepare_frame(s).median_radius << "); written to " << path
+                    << " (copy it to tests/data/property_failures/ to keep it in the stress corpus)";
       if (failed >= 20) break;
     }
   }

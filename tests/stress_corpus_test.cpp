@@ -2,6 +2,7 @@
 // against the independent judge (judge/independent_judge.h), and against the double render
 // of the same algorithm as a second check; Newton alone is recorded.
 #include <chrono>
+#include <filesystem>
 
 #include "judge/reference_compare.h"
 #include "bench/stress_corpus.h"
@@ -48,12 +49,30 @@ TEST_P(StressCorpus, CertifiedMethodHasNoWrongPixels)
   EXPECT_GE(cases, mode == BC_MODE_SUM ? 16u : 15u);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllKernels, StressCorpus,
-                         ::testing::Combine(::testing::Range(0, 5), ::testing::Values(BC_MODE_SUM, BC_MODE_RATIO)),
-                         [](const ::testing::TestParamInfo<std::tuple<int, int>>& info) {
-                           return std::string(kernel_name(std::get<0>(info.param))) + "_" +
-                                  mode_name(std::get<1>(info.param));
-                         });
+// Scenes the random-scene property test once failed on (tests/data/property_failures/, written
+// there by that test as seed_S_scene_N.json): each must now render without a wrong pixel.
+TEST(StressCorpus, RecordedPropertyFailuresStayFixed)
+{
+  namespace fs = std::filesystem;
+  size_t scenes = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(BLOBCAST_SOURCE_DIR) / "tests/data/property_failures")) {
+    if (entry.path().extension() != ".json") continue;
+    SCOPED_TRACE(entry.path().filename().string());
+    Scene s = load_scene(entry.path().string());
+    s.render.method = BC_METHOD_NEWTON_INTERVAL;
+    ReferenceHits ref = independent_reference(s);
+    ErrorReport e = compare_to_reference(s, render_device(s), ref);
+    EXPECT_EQ(e.unresolved, 0u);
+    EXPECT_EQ(e.wrong, 0u) << "hit/miss " << e.wrong_hit_miss << ", later layer " << e.later_layer << ", off surface "
+                           << e.off_surface << "; first: " << e.first_wrong_kind << ", t " << e.first_wrong_t
+                           << " against " << e.first_wrong_reference_t;
+    EXPECT_GT(ref.exact.hits, 0u);
+    ++scenes;
+  }
+  EXPECT_GE(scenes, 1u);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllKernels, StressCorpus, all_kernels_and_modes(), kernel_mode_test_name);
 
 }  // namespace
 }  // namespace bc::test

@@ -58,4 +58,14 @@ inline glm::dvec3 pixel_ray(const Scene& s, int i, int j)
 
 inline const char* kernel_label(int k) { return kernel_name(k); }
 
+// Every kernel family in both field modes, for INSTANTIATE_TEST_SUITE_P, named "blob_sum" etc.
+inline auto all_kernels_and_modes()
+{
+  return ::testing::Combine(::testing::Range(0, 5), ::testing::Values(BC_MODE_SUM, BC_MODE_RATIO));
+}
+inline std::string kernel_mode_test_name(const ::testing::TestParamInfo<std::tuple<int, int>>& info)
+{
+  return std::string(kernel_name(std::get<0>(info.param))) + "_" + mode_name(std::get<1>(info.param));
+}
+
 }  // namespace bc::test

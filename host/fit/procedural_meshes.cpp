@@ -31,6 +31,15 @@ double rounded_disc_distance(glm::dvec3 p, double centre_x)
   return std::min(std::max(q.x, q.y), 0.0) + glm::length(glm::max(q, glm::dvec2(0))) - round;
 }
 
+// Four upright round legs of radius r at (+-x, +-z), from the floor (rounded) to height `top`.
+double four_legs_distance(glm::dvec3 p, double x, double z, double top, double r)
+{
+  double f = HUGE_VAL;
+  for (double sx : {-1.0, 1.0})
+    for (double sz : {-1.0, 1.0}) f = std::min(f, capsule_distance(p, {sx * x, r, sz * z}, {sx * x, top, sz * z}, r));
+  return f;
+}
+
 // The shapes, each for a thin-part diameter d (world units; the shapes are about 1 across).
 ProceduralTarget table(double d)
 {
@@ -38,11 +47,7 @@ ProceduralTarget table(double d)
   t.description = "a table: a 1.2 x 0.08 x 0.8 top on four thin round legs";
   double r = d / 2;
   t.sdf = [r](glm::dvec3 p) {
-    double f = box_distance(p, {0, 0.73, 0}, {0.6, 0.04, 0.4});
-    for (double sx : {-1.0, 1.0})
-      for (double sz : {-1.0, 1.0})
-        f = std::min(f, capsule_distance(p, {sx * 0.55, r, sz * 0.35}, {sx * 0.55, 0.73, sz * 0.35}, r));
-    return f;
+    return std::min(box_distance(p, {0, 0.73, 0}, {0.6, 0.04, 0.4}), four_legs_distance(p, 0.55, 0.35, 0.73, r));
   };
   t.lo = {-0.6, 0, -0.4};
   t.hi = {0.6, 0.77, 0.4};
@@ -56,11 +61,8 @@ ProceduralTarget chair(double d)
   t.description = "a chair: a seat on four thin legs, two uprights and a thin back slat";
   double r = d / 2;
   t.sdf = [r](glm::dvec3 p) {
-    double f = box_distance(p, {0, 0.45, 0}, {0.22, 0.02, 0.22});
-    for (double sx : {-1.0, 1.0}) {
-      for (double sz : {-1.0, 1.0}) f = std::min(f, capsule_distance(p, {sx * 0.2, r, sz * 0.2}, {sx * 0.2, 0.45, sz * 0.2}, r));
-      f = std::min(f, capsule_distance(p, {sx * 0.2, 0.45, -0.2}, {sx * 0.2, 0.95 - r, -0.2}, r));
-    }
+    double f = std::min(box_distance(p, {0, 0.45, 0}, {0.22, 0.02, 0.22}), four_legs_distance(p, 0.2, 0.2, 0.45, r));
+    for (double sx : {-1.0, 1.0}) f = std::min(f, capsule_distance(p, {sx * 0.2, 0.45, -0.2}, {sx * 0.2, 0.95 - r, -0.2}, r));
     return std::min(f, box_distance(p, {0, 0.85, -0.2}, {0.21, 0.08, r}));
   };
   t.lo = {-0.22, 0, -0.22};
