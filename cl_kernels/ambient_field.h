@@ -290,7 +290,7 @@ BC_FN SegmentBound ambient_cell_bound(BC_CONSTANT const RenderParams* p, Ambient
   BoundRounding br = bound_rounding(p);
   real weight = 0, dweight = 0;
   for (int i = 0; i < cell->count; ++i) {
-    NodeBound nb = node_bound(p, br, cell->rec[i], ta, tb);
+    NodeBound nb = node_bound(p, cell->rec[i], ta, tb);
     f.flo += nb.klo;
     f.fhi += nb.khi;
     f.dlo += nb.dlo;
@@ -298,12 +298,13 @@ BC_FN SegmentBound ambient_cell_bound(BC_CONSTANT const RenderParams* p, Ambient
     weight += nb.weight;
     dweight += nb.dweight;
   }
-  /* the sums' rounding, as segment_bound widens them (ray_math.h) */
-  real rel = BC_REAL(0.5) * BC_REAL_EPS * ((real)cell->count + 18);
-  f.flo -= rel * weight;
-  f.fhi += rel * weight;
-  f.dlo -= rel * (br.lipschitz + 1) * dweight;
-  f.dhi += rel * (br.lipschitz + 1) * dweight;
+  /* the nodes' and the sums' rounding, as segment_bound widens them (ray_math.h) */
+  const real u = BC_REAL(0.5) * BC_REAL_EPS;
+  real rel = u * ((real)cell->count + 18);
+  f.flo -= (u * br.value + rel) * weight;
+  f.fhi += (u * br.value + rel) * weight;
+  f.dlo -= (u * br.slope + rel * (br.lipschitz + 1)) * dweight;
+  f.dhi += (u * br.slope + rel * (br.lipschitz + 1)) * dweight;
   if (!cell->has_ambient) return f;
   real ua[3], ub[3], lo[3], hi[3];
   ambient_ray_cell_u(cell, ta, ua);

@@ -201,7 +201,8 @@ BC_FN void field_at(BC_CONSTANT const RenderParams* p, RaySet* rs, real t, real*
  * bound is widened outward by a bound on its rounding error, so that an excluded segment is
  * excluded for the float scene the device holds (docs/scene-format.md, "Certified in float"):
  * per node by BoundRounding's units of u = eps/2 times |s| (for the slope, times the node's
- * largest |dq/dt| on the segment), per sum of n terms by (n + 18) u times the sum of |terms|. */
+ * largest |dq/dt| on the segment), per sum of n terms by (n + 18) u times the sum of |terms|.
+ * The per-node widening is summed as u * units * (sum of |s|) after the loop, not per node. */
 
 typedef struct {
   real lo, hi;
@@ -252,27 +253,34 @@ BC_FN BoundRounding bound_rounding(BC_CONSTANT const RenderParams* p)
 }
 
 typedef struct {
-  real klo, khi;  /* the node's contribution s*k over the segment, widened for rounding */
-  real dlo, dhi;  /* its t-derivative over the segment, widened */
+  real klo, khi;  /* the node's contribution s*k over the segment (before widening) */
+  real dlo, dhi;  /* its t-derivative over the segment (before widening) */
   real weight;    /* |s| when the support reaches the segment, else 0 */
   real dweight;   /* |s| times the largest |dq/dt| on the segment, likewise */
 } NodeBound;
 
-/* Without branches (the masked profiles are 0 at q >= 1): a node whose support misses the
- * segment bounds to exactly [0, 0] with weight 0, so a loop of these vectorises. */
-BC_FN NodeBound node_bound(BC_CONSTANT const RenderParams* p, BoundRounding br, RayNode r, real ta, real tb)
+/* q's least value over the segment: at the closest approach, clamped into it. */
+BC_FN real segment_qmin(RayNode r, real ta, real tb)
 {
-  const real u = BC_REAL(0.5) * BC_REAL_EPS;
   real d_near = clamp(r.b, ta, tb) - r.b;
+  return d_near * d_near * r.inv_r2 + r.hq;
+}
+
+/* A support that q's rounding puts just outside the segment may still reach it. */
+BC_FN int support_may_reach(real qmin) { return qmin < 1 + 4 * BC_REAL_EPS; }
+
+/* Without branches (the masked profiles are 0 at q >= 1): a node whose support misses the
+ * segment bounds to exactly [0, 0] with weight 0 (bound_cache_values writes the same out). */
+BC_FN NodeBound node_bound(BC_CONSTANT const RenderParams* p, RayNode r, real ta, real tb)
+{
   real d_far = fmax(fabs(ta - r.b), fabs(tb - r.b));
-  real qmin = d_near * d_near * r.inv_r2 + r.hq;
+  real qmin = segment_qmin(r, ta, tb);
   real qmax = d_far * d_far * r.inv_r2 + r.hq;
   real k_near, k_far, s_near, s_far;
   kernel_value_slope_masked(p, qmin, &k_near, &s_near);
   kernel_value_slope_masked(p, qmax, &k_far, &s_far);
   k_near *= r.s, k_far *= r.s, s_near *= r.s, s_far *= r.s;
-  /* A support that q's rounding puts just outside the segment may still reach it. */
-  real reaches = qmin < 1 + 8 * u ? (real)1 : (real)0;
+  real reaches = support_may_reach(qmin) ? (real)1 : (real)0;
   Interval slope, dq;
   slope.lo = fmin(s_near, s_far);
   slope.hi = fmax(s_near, s_far);
@@ -282,12 +290,24 @@ BC_FN NodeBound node_bound(BC_CONSTANT const RenderParams* p, BoundRounding br, 
   NodeBound nb;
   nb.weight = reaches * fabs(r.s);
   nb.dweight = nb.weight * fmax(fabs(dq.lo), fabs(dq.hi));
+  nb.klo = fmin(k_near, k_far);
+  nb.khi = fmax(k_near, k_far);
+  nb.dlo = d.lo;
+  nb.dhi = d.hi;
+  return nb;
+}
+
+/* One node's bound widened by its own rounding (ratio mode's slope pass, node by node). */
+BC_FN NodeBound widened_node_bound(BC_CONSTANT const RenderParams* p, BoundRounding br, NodeBound nb)
+{
+  (void)p; /* unread where the mode is a build-time define */
+  const real u = BC_REAL(0.5) * BC_REAL_EPS;
   real ev = u * br.value * nb.weight, ed = u * br.slope * nb.dweight;
-  nb.klo = fmin(k_near, k_far) - ev;
-  nb.khi = fmax(k_near, k_far) + ev;
+  nb.klo -= ev;
+  nb.khi += ev;
   if (BC_MODE_OF(p) == BC_MODE_RATIO) nb.klo = fmax(nb.klo, (real)0); /* s > 0 there, so k >= 0 */
-  nb.dlo = d.lo - ed;
-  nb.dhi = d.hi + ed;
+  nb.dlo -= ed;
+  nb.dhi += ed;
   return nb;
 }
 
@@ -298,8 +318,8 @@ typedef struct {
 } SegmentBound;
 
 /* The sums of pass 0: sum klo, sum khi, sum klo^2, sum khi^2, max khi, sum dlo, sum dhi,
- * sum weight, sum dweight. */
-#define BC_BOUND_SUMS 9
+ * sum weight, sum dweight, sum weight * khi (the last and 2..4 in ratio mode only). */
+#define BC_BOUND_SUMS 10
 
 BC_FN void add_node_bound(BC_CONSTANT const RenderParams* p, NodeBound nb, real* acc)
 {
@@ -310,6 +330,7 @@ BC_FN void add_node_bound(BC_CONSTANT const RenderParams* p, NodeBound nb, real*
     acc[2] += nb.klo * nb.klo;
     acc[3] += nb.khi * nb.khi;
     acc[4] = fmax(acc[4], nb.khi);
+    acc[9] += nb.weight * nb.khi;
   }
   acc[5] += nb.dlo;
   acc[6] += nb.dhi;
@@ -324,12 +345,13 @@ BC_FN void accum_bound(BC_CONSTANT const RenderParams* p, BoundRounding br, RayN
                        const SegmentBound* f, real* acc)
 {
   const real u = BC_REAL(0.5) * BC_REAL_EPS;
-  NodeBound nb = node_bound(p, br, r, ta, tb);
-  if (!(nb.weight > 0)) return;
+  if (!support_may_reach(segment_qmin(r, ta, tb))) return; /* the common case when streaming */
+  NodeBound nb = node_bound(p, r, ta, tb);
   if (pass == 0) {
     add_node_bound(p, nb, acc);
     return;
   }
+  nb = widened_node_bound(p, br, nb);
   /* d/dt (sum K^2 / sum K) = sum K'_i (2 K_i - F) / sum K */
   Interval kd, w;
   real ew = 2 * u * (2 * nb.khi + f->fhi);
@@ -344,7 +366,9 @@ BC_FN void accum_bound(BC_CONSTANT const RenderParams* p, BoundRounding br, RayN
   acc[2] += m;
 }
 
-/* Pass 0 over the cache in BC_LANES independent partial sums, without branches. */
+/* Pass 0 over the cache in BC_LANES independent partial sums, without branches. node_bound's
+ * body is written out here, and the lanes are plain arrays: through a call (even always_inline)
+ * PoCL's vectoriser left the loop scalar, and the dense 10^4 block rendered 1.6-2x slower. */
 BC_FN void bound_cache_values(BC_CONSTANT const RenderParams* p, BoundRounding br, const RaySet* rs, real ta,
                               real tb, real* acc)
 {
@@ -354,11 +378,35 @@ BC_FN void bound_cache_values(BC_CONSTANT const RenderParams* p, BoundRounding b
   int full = rs->count - rs->count % BC_LANES;
   for (int base = 0; base < full; base += BC_LANES)
     for (int l = 0; l < BC_LANES; ++l) {
-      NodeBound nb = node_bound(p, br, rs->rec[base + l], ta, tb);
-      real one[BC_BOUND_SUMS];
-      for (int a = 0; a < BC_BOUND_SUMS; ++a) one[a] = lane[a][l];
-      add_node_bound(p, nb, one);
-      for (int a = 0; a < BC_BOUND_SUMS; ++a) lane[a][l] = one[a];
+      RayNode r = rs->rec[base + l];
+      real d_near = clamp(r.b, ta, tb) - r.b;
+      real d_far = fmax(fabs(ta - r.b), fabs(tb - r.b));
+      real qmin = d_near * d_near * r.inv_r2 + r.hq;
+      real qmax = d_far * d_far * r.inv_r2 + r.hq;
+      real k_near, k_far, s_near, s_far;
+      kernel_value_slope_masked(p, qmin, &k_near, &s_near);
+      kernel_value_slope_masked(p, qmax, &k_far, &s_far);
+      k_near *= r.s, k_far *= r.s, s_near *= r.s, s_far *= r.s;
+      real klo = fmin(k_near, k_far), khi = fmax(k_near, k_far);
+      Interval slope, dq;
+      slope.lo = fmin(s_near, s_far);
+      slope.hi = fmax(s_near, s_far);
+      dq.lo = 2 * (ta - r.b) * r.inv_r2;
+      dq.hi = 2 * (tb - r.b) * r.inv_r2;
+      Interval d = interval_mul(slope, dq);
+      real weight = (support_may_reach(qmin) ? (real)1 : (real)0) * fabs(r.s);
+      lane[0][l] += klo;
+      lane[1][l] += khi;
+      if (BC_MODE_OF(p) == BC_MODE_RATIO) {
+        lane[2][l] += klo * klo;
+        lane[3][l] += khi * khi;
+        lane[4][l] = fmax(lane[4][l], khi);
+        lane[9][l] += weight * khi;
+      }
+      lane[5][l] += d.lo;
+      lane[6][l] += d.hi;
+      lane[7][l] += weight;
+      lane[8][l] += weight * fmax(fabs(dq.lo), fabs(dq.hi));
     }
   for (int l = 0; l < BC_LANES; ++l) {
     for (int a = 0; a < BC_BOUND_SUMS; ++a)
@@ -394,10 +442,12 @@ BC_FN SegmentBound segment_bound(BC_CONSTANT const RenderParams* p, RaySet* rs, 
   rs->evaluations++;
   BoundRounding br = bound_rounding(p);
   bound_pass(p, br, rs, ta, tb, 0, &f, acc);
-  /* n + 18 units: the sums' own rounding (n terms in lanes), the widening's additions, slack */
+  /* n + 18 units: the sums' own rounding (n terms in lanes), the widening's additions, slack;
+   * ev, ed: the nodes' own rounding, summed */
   real rel = u * ((real)(rs->streaming ? rs->list_count : (uint)rs->count) + 18);
+  real ev = u * br.value * acc[7], ed = u * br.slope * acc[8];
   if (BC_MODE_OF(p) == BC_MODE_SUM) {
-    real w = rel * acc[7], wd = rel * (br.lipschitz + 1) * acc[8];
+    real w = ev + rel * acc[7], wd = ed + rel * (br.lipschitz + 1) * acc[8];
     f.flo = acc[0] - w;
     f.fhi = acc[1] + w;
     f.dlo = acc[5] - wd;
@@ -405,9 +455,12 @@ BC_FN SegmentBound segment_bound(BC_CONSTANT const RenderParams* p, RaySet* rs, 
     f.slope_valid = 1;
     return f;
   }
-  /* ratio: F is a weighted mean of the K_i, so it never exceeds the largest. The sums are of
-   * terms >= 0, so their rounding is relative. */
-  real s1lo = acc[0] * (1 - rel), s1hi = acc[1] * (1 + rel);
+  /* ratio: F is a weighted mean of the K_i, so it never exceeds the largest. Every term is
+   * >= 0 (s > 0), so the sums' rounding is relative. With e_i the nodes' own rounding (summing
+   * to ev): sum (klo - e)+^2 >= sum klo^2 - 2 sum e khi, sum (khi + e)^2 <= sum khi^2 +
+   * 2 sum e khi + ev^2, and sum e khi = u value sum(weight khi). */
+  real ek = 2 * u * br.value * acc[9];
+  real s1lo = (acc[0] - ev) * (1 - rel), s1hi = (acc[1] + ev) * (1 + rel);
   f.slope_valid = 0;
   f.dlo = 0;
   f.dhi = 0;
@@ -416,10 +469,10 @@ BC_FN SegmentBound segment_bound(BC_CONSTANT const RenderParams* p, RaySet* rs, 
     f.fhi = 0;
     return f;
   }
-  f.flo = acc[2] * (1 - rel - 2 * u) / s1hi * (1 - 6 * u);
-  f.fhi = acc[4];
+  f.flo = fmax(acc[2] - ek, (real)0) * (1 - rel - 2 * u) / s1hi * (1 - 6 * u);
+  f.fhi = acc[4] + ev;
   if (s1lo > 0) {
-    f.fhi = fmin(f.fhi, acc[3] * (1 + rel + 2 * u) / s1lo * (1 + 6 * u));
+    f.fhi = fmin(f.fhi, (acc[3] + ek + ev * ev) * (1 + rel + 2 * u) / s1lo * (1 + 6 * u));
     real dacc[BC_BOUND_SUMS];
     for (int a = 0; a < BC_BOUND_SUMS; ++a) dacc[a] = 0;
     bound_pass(p, br, rs, ta, tb, 1, &f, dacc);
