@@ -95,3 +95,16 @@ target_compile_definitions(blobcast_view_tests PRIVATE
   BLOBCAST_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-output")
 add_dependencies(blobcast_view_tests blobcast)
 gtest_discover_tests(blobcast_view_tests PROPERTIES RESOURCE_LOCK xvfb DISCOVERY_TIMEOUT 60)
+
+# scripts/bench_peers.py in its test mode: the default scene at 64^2 against POV-Ray (a Debian
+# package, scripts/install-deps.sh), the scene twins checked against the independent judge (the
+# hit masks of blobcast and POV-Ray agree with the judge's); skipped (77) without povray. The
+# splashsurf + Embree part needs PyPI and is never run here.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME bench_peers_quick
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/bench_peers.py --quick
+            --blobcast $<TARGET_FILE:blobcast> --work ${CMAKE_BINARY_DIR}/test-output/bench_peers)
+  set_tests_properties(bench_peers_quick PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
+    ENVIRONMENT "BLOBCAST_DEVICE=Portable Computing Language;BLOBCAST_CACHE_DIR=${CMAKE_BINARY_DIR}/kernel-cache;POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")
+endif()

@@ -2,6 +2,8 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <string>
@@ -12,7 +14,11 @@
 #include "bench/throughput_bench.h"
 #include "bench/tradeoff.h"
 #include "core/error.h"
+#include "io/atomic_file.h"
 #include "render/sph_volumes.h"
+#include "scene/scene_writer.h"
+
+#include <nlohmann/json.hpp>
 
 namespace bc {
 namespace {
@@ -50,7 +56,17 @@ const char* kBenchUsage =
     "  --block N               nodes per side of the dense block (default 16: 4096 nodes)\n"
     "  --evaluations N         field evaluations per ray in the hot loop (default 64)\n"
     "  --repeats N             runs after a warm-up, the fastest is kept (default 5)\n"
-    "  --device NAME|INDEX     OpenCL device\n";
+    "  --device NAME|INDEX     OpenCL device\n"
+    "\n"
+    "usage: blobcast bench twins (SCENE.json | --dense N) --out PREFIX [options]\n"
+    "  Writes one scene twice, for timing blobcast against POV-Ray as whole processes\n"
+    "  (scripts/bench_peers.py): PREFIX.json for blobcast and PREFIX.pov, POV-Ray's `blob` twin\n"
+    "  (kernel blob, mode sum only). Node positions are rounded to float first, so both files,\n"
+    "  and the .xyz below, hold the same numbers.\n"
+    "  --dense N               bench scale's dense block of N unit nodes instead of a scene file\n"
+    "  --size N                image side for --dense (default 512)\n"
+    "  --xyz                   the nodes in PREFIX.xyz (raw float32, docs/particles.md) behind the\n"
+    "                          scene's nodes_file key instead of inline (every node the same R and s)\n";
 
 size_t count_arg(const std::string& opt, const std::string& v)
 {
@@ -231,6 +247,67 @@ int bench_throughput(int argc, char** argv, int i)
   return 0;
 }
 
+// Both renderers read the same numbers: the .xyz file can hold only float positions.
+void round_centres_to_float(Scene& s)
+{
+  for (SceneNode& n : s.nodes)
+    n.centre = glm::dvec3(static_cast<float>(n.centre.x), static_cast<float>(n.centre.y), static_cast<float>(n.centre.z));
+}
+
+// PREFIX.xyz and a scene whose nodes_file names it (relative: the scene's folder).
+void write_xyz_twin(const Scene& s, const std::string& prefix)
+{
+  if (s.nodes.empty()) fail("bench twins: --xyz needs at least one node");
+  for (const SceneNode& n : s.nodes)
+    if (n.radius != s.nodes[0].radius || n.strength != s.nodes[0].strength)
+      fail("bench twins: --xyz needs every node to have the same radius and strength (", s.source, " has not)");
+  std::string bytes(s.nodes.size() * 3 * sizeof(float), '\0');
+  for (size_t k = 0; k < s.nodes.size(); ++k) {
+    const float xyz[3] = {static_cast<float>(s.nodes[k].centre.x), static_cast<float>(s.nodes[k].centre.y),
+                          static_cast<float>(s.nodes[k].centre.z)};
+    std::memcpy(&bytes[k * sizeof(xyz)], xyz, sizeof(xyz));  // the reader takes little-endian: so is every host we build on
+  }
+  write_file_atomically(prefix + ".xyz", bytes);
+  Scene header = s;
+  header.nodes.clear();
+  nlohmann::json doc = nlohmann::json::parse(scene_to_json(header));
+  doc.erase("nodes");
+  if (s.lights.empty()) doc.erase("lights");  // generated scenes: the default lights, as an inline scene gets
+  doc["nodes_file"] = {{"path", std::filesystem::path(prefix + ".xyz").filename().string()},
+                       {"radius", s.nodes[0].radius},
+                       {"strength", s.nodes[0].strength}};
+  write_file_atomically(prefix + ".json", doc.dump(1) + "\n");
+}
+
+int bench_twins(int argc, char** argv, int i)
+{
+  std::string scene_path, prefix;
+  size_t dense = 0;
+  int size = 512;
+  bool xyz = false;
+  BenchOptions table;
+  table.with_value = {{"--out", text(prefix)}, {"--dense", count(dense)}, {"--size", integer(size)}};
+  table.flags = {{"--xyz", [&] { xyz = true; }}};
+  table.positional = [&](const std::string& a) {
+    if (!scene_path.empty()) fail("bench twins: one scene at a time ('", scene_path, "' and '", a, "')");
+    scene_path = a;
+  };
+  if (!parse_bench_options("twins", argc, argv, i, table)) return 0;
+  if (prefix.empty()) fail("bench twins: give --out PREFIX (see blobcast bench --help)");
+  if (scene_path.empty() == (dense == 0)) fail("bench twins: give either a scene file or --dense N");
+  Scene s = dense ? scale_scene(ScaleLayout::Dense, dense, size) : load_scene(scene_path);
+  round_centres_to_float(s);
+  validate_scene(s);
+  std::string pov = povray_scene_text(s);  // first: it refuses kernels POV-Ray has no twin of
+  if (xyz) write_xyz_twin(s, prefix);
+  else write_scene(s, prefix + ".json");
+  write_file_atomically(prefix + ".pov", pov);
+  std::printf("bench twins: %s: %zu nodes, %dx%d -> %s.json%s, %s.pov\n", s.source.c_str(), s.nodes.size(),
+              s.camera.width, s.camera.height, prefix.c_str(), xyz ? (" (+ " + prefix + ".xyz)").c_str() : "",
+              prefix.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int run_bench_command(int argc, char** argv, int first)
@@ -243,7 +320,8 @@ int run_bench_command(int argc, char** argv, int first)
   if (what == "tradeoff") return bench_tradeoff(argc, argv, first + 1);
   if (what == "scale") return bench_scale(argc, argv, first + 1);
   if (what == "throughput") return bench_throughput(argc, argv, first + 1);
-  fail("bench: unknown benchmark '", what, "' (available: tradeoff, scale, throughput)");
+  if (what == "twins") return bench_twins(argc, argv, first + 1);
+  fail("bench: unknown benchmark '", what, "' (available: tradeoff, scale, throughput, twins)");
 }
 
 }  // namespace bc

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "core/error.h"
 #include "render/node_colors.h"
@@ -190,17 +191,25 @@ FrameSetup prepare_frame(const Scene& scene, Binning binning)
 
   fs.nodes.reserve(scene.nodes.size());
   fs.nodes64.reserve(scene.nodes.size());
+  // Both bisect per node, on values particle sets share: the last node's answers are reused
+  // (the fraction depends on the strength only, the float fields on the float radius and strength).
+  double fraction_strength = std::numeric_limits<double>::quiet_NaN(), fraction = 0;
+  float hull_radius = std::numeric_limits<float>::quiet_NaN(), hull_strength = hull_radius, sh[4] = {};
   for (const SceneNode& n : scene.nodes) {
     glm::dvec3 c = n.centre - scene.camera.position;  // in double: the camera is the local origin
-    double solo = n.radius * solo_radius_fraction(p, n.strength, scene.field.threshold);
+    if (!(n.strength == fraction_strength))
+      fraction_strength = n.strength, fraction = solo_radius_fraction(p, n.strength, scene.field.threshold);
+    double solo = n.radius * fraction;
     double hull = scene.field.mode == BC_MODE_SUM ? (n.strength > 0 ? n.radius : 0) : solo;
     hull *= 1 + 1e-6;  // float rounding must not cut a surface that touches its hull
     fs.nodes64.push_back({{c.x, c.y, c.z, n.radius}, {n.strength, hull, solo, 1.0 / (n.radius * n.radius)}});
     // The float node's fields from the same code as the device's (node_setup.h): a frame
     // whose nodes are on the device renders the same.
     Node f{f4(c, n.radius), {}};
-    float sh[4];
-    cpu32::node_strength_hull(&p, f.centre_radius.w, static_cast<float>(n.strength), sh);
+    if (!(f.centre_radius.w == hull_radius && static_cast<float>(n.strength) == hull_strength)) {
+      hull_radius = f.centre_radius.w, hull_strength = static_cast<float>(n.strength);
+      cpu32::node_strength_hull(&p, hull_radius, hull_strength, sh);
+    }
     f.strength_hull = {sh[0], sh[1], sh[2], sh[3]};
     fs.nodes.push_back(f);
   }
