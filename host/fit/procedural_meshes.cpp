@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <unordered_map>
+#include <utility>
 
 #include "core/error.h"
 
@@ -40,86 +41,78 @@ double four_legs_distance(glm::dvec3 p, double x, double z, double top, double r
   return f;
 }
 
+// A target's description, signed distance, bounding box and a point inside its thinnest part.
+ProceduralTarget shape(std::string description, SignedDistance sdf, glm::dvec3 lo, glm::dvec3 hi, glm::dvec3 thinnest_at)
+{
+  ProceduralTarget t;
+  t.description = std::move(description);
+  t.sdf = std::move(sdf);
+  t.lo = lo;
+  t.hi = hi;
+  t.thinnest_at = thinnest_at;
+  return t;
+}
+
 // The shapes, each for a thin-part diameter d (world units; the shapes are about 1 across).
 ProceduralTarget table(double d)
 {
-  ProceduralTarget t;
-  t.description = "a table: a 1.2 x 0.08 x 0.8 top on four thin round legs";
   double r = d / 2;
-  t.sdf = [r](glm::dvec3 p) {
-    return std::min(box_distance(p, {0, 0.73, 0}, {0.6, 0.04, 0.4}), four_legs_distance(p, 0.55, 0.35, 0.73, r));
-  };
-  t.lo = {-0.6, 0, -0.4};
-  t.hi = {0.6, 0.77, 0.4};
-  t.thinnest_at = {0.55, 0.35, 0.35};
-  return t;
+  return shape("a table: a 1.2 x 0.08 x 0.8 top on four thin round legs",
+               [r](glm::dvec3 p) {
+                 return std::min(box_distance(p, {0, 0.73, 0}, {0.6, 0.04, 0.4}), four_legs_distance(p, 0.55, 0.35, 0.73, r));
+               },
+               {-0.6, 0, -0.4}, {0.6, 0.77, 0.4}, {0.55, 0.35, 0.35});
 }
 
 ProceduralTarget chair(double d)
 {
-  ProceduralTarget t;
-  t.description = "a chair: a seat on four thin legs, two uprights and a thin back slat";
   double r = d / 2;
-  t.sdf = [r](glm::dvec3 p) {
-    double f = std::min(box_distance(p, {0, 0.45, 0}, {0.22, 0.02, 0.22}), four_legs_distance(p, 0.2, 0.2, 0.45, r));
-    for (double sx : {-1.0, 1.0}) f = std::min(f, capsule_distance(p, {sx * 0.2, 0.45, -0.2}, {sx * 0.2, 0.95 - r, -0.2}, r));
-    return std::min(f, box_distance(p, {0, 0.85, -0.2}, {0.21, 0.08, r}));
-  };
-  t.lo = {-0.22, 0, -0.22};
-  t.hi = {0.22, 0.95, 0.22};
-  t.thinnest_at = {0.2, 0.2, 0.2};
-  return t;
+  return shape("a chair: a seat on four thin legs, two uprights and a thin back slat",
+               [r](glm::dvec3 p) {
+                 double f = std::min(box_distance(p, {0, 0.45, 0}, {0.22, 0.02, 0.22}), four_legs_distance(p, 0.2, 0.2, 0.45, r));
+                 for (double sx : {-1.0, 1.0}) f = std::min(f, capsule_distance(p, {sx * 0.2, 0.45, -0.2}, {sx * 0.2, 0.95 - r, -0.2}, r));
+                 return std::min(f, box_distance(p, {0, 0.85, -0.2}, {0.21, 0.08, r}));
+               },
+               {-0.22, 0, -0.22}, {0.22, 0.95, 0.22}, {0.2, 0.2, 0.2});
 }
 
 ProceduralTarget torus(double d)
 {
-  ProceduralTarget t;
-  t.description = "a torus: ring radius 0.5 with a thin tube";
   double r = d / 2;
-  t.sdf = [r](glm::dvec3 p) {
-    double ring = std::sqrt(p.x * p.x + p.z * p.z) - 0.5;
-    return std::sqrt(ring * ring + p.y * p.y) - r;
-  };
-  t.lo = {-0.5 - r, -r, -0.5 - r};
-  t.hi = {0.5 + r, r, 0.5 + r};
-  t.thinnest_at = {0.5, 0, 0};
-  return t;
+  return shape("a torus: ring radius 0.5 with a thin tube",
+               [r](glm::dvec3 p) {
+                 double ring = std::sqrt(p.x * p.x + p.z * p.z) - 0.5;
+                 return std::sqrt(ring * ring + p.y * p.y) - r;
+               },
+               {-0.5 - r, -r, -0.5 - r}, {0.5 + r, r, 0.5 + r}, {0.5, 0, 0});
 }
 
 ProceduralTarget dumbbell(double d)
 {
-  ProceduralTarget t;
-  t.description = "a dumbbell: two rounded discs (radius 0.22, 0.16 thick) joined by a thin bar";
   double r = d / 2;
-  t.sdf = [r](glm::dvec3 p) {
-    double f = std::min(rounded_disc_distance(p, -0.45), rounded_disc_distance(p, 0.45));
-    return std::min(f, capsule_distance(p, {-0.45, 0, 0}, {0.45, 0, 0}, r));
-  };
-  t.lo = {-0.53, -0.22, -0.22};
-  t.hi = {0.53, 0.22, 0.22};
-  t.thinnest_at = {0, 0, 0};
-  return t;
+  return shape("a dumbbell: two rounded discs (radius 0.22, 0.16 thick) joined by a thin bar",
+               [r](glm::dvec3 p) {
+                 double f = std::min(rounded_disc_distance(p, -0.45), rounded_disc_distance(p, 0.45));
+                 return std::min(f, capsule_distance(p, {-0.45, 0, 0}, {0.45, 0, 0}, r));
+               },
+               {-0.53, -0.22, -0.22}, {0.53, 0.22, 0.22}, {0, 0, 0});
 }
 
 ProceduralTarget quadruped(double d)
 {
-  ProceduralTarget t;
-  t.description = "a stick quadruped of capsules: body, four legs, neck, head, two thin ears and a thin tail";
   double r = d / 2;
-  t.sdf = [r](glm::dvec3 p) {
-    double f = capsule_distance(p, {-0.35, 0.55, 0}, {0.35, 0.55, 0}, 0.12);
-    for (double sx : {-1.0, 1.0})
-      for (double sz : {-1.0, 1.0})
-        f = std::min(f, capsule_distance(p, {sx * 0.28, 0.55, sz * 0.07}, {sx * 0.28, 0.022, sz * 0.07}, 0.022));
-    f = std::min(f, capsule_distance(p, {0.35, 0.55, 0}, {0.5, 0.78, 0}, 0.05));
-    f = std::min(f, capsule_distance(p, {0.5, 0.8, 0}, {0.63, 0.78, 0}, 0.07));
-    for (double sz : {-1.0, 1.0}) f = std::min(f, capsule_distance(p, {0.52, 0.84, sz * 0.03}, {0.5, 0.95 - r, sz * 0.06}, r));
-    return std::min(f, capsule_distance(p, {-0.4, 0.6, 0}, {-0.7 + r, 0.75, 0}, r));
-  };
-  t.lo = {-0.7, 0, -0.12};
-  t.hi = {0.7, 0.95, 0.12};
-  t.thinnest_at = {-0.55, 0.675, 0};
-  return t;
+  return shape("a stick quadruped of capsules: body, four legs, neck, head, two thin ears and a thin tail",
+               [r](glm::dvec3 p) {
+                 double f = capsule_distance(p, {-0.35, 0.55, 0}, {0.35, 0.55, 0}, 0.12);
+                 for (double sx : {-1.0, 1.0})
+                   for (double sz : {-1.0, 1.0})
+                     f = std::min(f, capsule_distance(p, {sx * 0.28, 0.55, sz * 0.07}, {sx * 0.28, 0.022, sz * 0.07}, 0.022));
+                 f = std::min(f, capsule_distance(p, {0.35, 0.55, 0}, {0.5, 0.78, 0}, 0.05));
+                 f = std::min(f, capsule_distance(p, {0.5, 0.8, 0}, {0.63, 0.78, 0}, 0.07));
+                 for (double sz : {-1.0, 1.0}) f = std::min(f, capsule_distance(p, {0.52, 0.84, sz * 0.03}, {0.5, 0.95 - r, sz * 0.06}, r));
+                 return std::min(f, capsule_distance(p, {-0.4, 0.6, 0}, {-0.7 + r, 0.75, 0}, r));
+               },
+               {-0.7, 0, -0.12}, {0.7, 0.95, 0.12}, {-0.55, 0.675, 0});
 }
 
 using Builder = ProceduralTarget (*)(double);
