@@ -179,17 +179,9 @@ FirstHits judge_first_hits(const Scene& scene, double threshold, const JudgeSett
 
   std::vector<JudgeNode> nodes;
   nodes.reserve(scene.nodes.size());
-  std::vector<double> radii;
-  for (const SceneNode& n : scene.nodes) {
+  for (const SceneNode& n : scene.nodes)
     nodes.push_back({n.centre - cam.position, n.radius * n.radius, 1 / (n.radius * n.radius), n.strength});
-    radii.push_back(n.radius);
-  }
-  double median = 1;
-  if (!radii.empty()) {
-    std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
-    median = radii[radii.size() / 2];
-  }
-  const double resolution = settings.resolution * median;
+  const double resolution = settings.resolution * (scene.nodes.empty() ? 1.0 : median_node_radius(scene));
 
   auto judge_ray = [&](size_t pixel) {
     int i = static_cast<int>(pixel % cam.width), j = static_cast<int>(pixel / cam.width);
@@ -270,17 +262,26 @@ FirstHits judge_first_hits(const Scene& scene, double threshold, const JudgeSett
   return out;
 }
 
+double median_node_radius(const Scene& scene)
+{
+  std::vector<double> radii;
+  for (const SceneNode& n : scene.nodes) radii.push_back(n.radius);
+  if (radii.empty()) return 0;
+  std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
+  return radii[radii.size() / 2];
+}
+
+double depth_resolution(float t)
+{
+  float a = std::fabs(t);
+  return 2.0 * (double(std::nextafter(a, HUGE_VALF)) - double(a));
+}
+
 double float_position_resolution(const Scene& scene)
 {
   double far = 0;
-  std::vector<double> radii;
-  for (const SceneNode& n : scene.nodes) {
-    far = std::max(far, glm::length(n.centre - scene.camera.position) + n.radius);
-    radii.push_back(n.radius);
-  }
-  if (radii.empty()) return 0;
-  float f = static_cast<float>(far);
-  return 2.0 * (double(std::nextafter(f, HUGE_VALF)) - double(f));
+  for (const SceneNode& n : scene.nodes) far = std::max(far, glm::length(n.centre - scene.camera.position) + n.radius);
+  return scene.nodes.empty() ? 0 : depth_resolution(static_cast<float>(far));
 }
 
 void add_position_shifts(ReferenceHits& ref, const Scene& scene, const std::function<FirstHits(const Scene&)>& first_hits)
@@ -289,14 +290,11 @@ void add_position_shifts(ReferenceHits& ref, const Scene& scene, const std::func
   // directions) are off by up to ~ulp of the distance: the answer for a pixel whose first hit
   // moves under such a shift is not decided by the scene. Below 1e-4 median radii the threshold
   // slack already covers it.
-  std::vector<double> radii;
-  for (const SceneNode& n : scene.nodes) radii.push_back(n.radius);
   ref.position_shift = 0;
   ref.shift_jump.clear();
-  if (radii.empty()) return;
-  std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
+  if (scene.nodes.empty()) return;
   double shift = float_position_resolution(scene);
-  if (!(shift > 1e-4 * radii[radii.size() / 2])) return;
+  if (!(shift > 1e-4 * median_node_radius(scene))) return;
   ref.position_shift = shift;
   const Camera& cam = scene.camera;
   glm::dvec3 forward = glm::normalize(cam.look_at - cam.position);

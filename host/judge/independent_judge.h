@@ -51,7 +51,13 @@ struct ReferenceHits {
   double depth_spread(size_t pixel) const;  // twice the shifts' depth change; 0 without shifts
 };
 
-// 2 ulp of the float distance from the camera to the farthest point of any support.
+// The median of the nodes' radii, 0 for a scene without nodes.
+double median_node_radius(const Scene& scene);
+
+// 2 ulp of a float depth t: the finest difference a float Z can state.
+double depth_resolution(float t);
+
+// 2 ulp of the float distance from the camera to the farthest point of any support (0 without nodes).
 double float_position_resolution(const Scene& scene);
 
 // The rule's far-camera part: for a scene whose float resolution (float_position_resolution)

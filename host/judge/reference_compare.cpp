@@ -102,12 +102,6 @@ ReferenceHits double_render_reference(const Scene& scene, double slack, bool bru
   return ref;
 }
 
-double depth_resolution(float t)
-{
-  float a = std::fabs(t);
-  return 2.0 * (double(std::nextafter(a, HUGE_VALF)) - double(a));
-}
-
 ErrorReport compare_to_reference(const Scene& scene, const RenderedImage& img, const ReferenceHits& ref,
                                  double surface_tolerance, double depth_tolerance)
 {

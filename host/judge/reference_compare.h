@@ -47,9 +47,6 @@ struct ErrorReport {
   std::string first_wrong_kind;
 };
 
-// 2 ulp of a float depth t: the finest difference the image's Z can state.
-double depth_resolution(float t);
-
 // The judge's picture (render --reference): its first hits at T, normals from F's gradient in
 // double over every node, shaded as the device shades; status 2 on a hit, 3 where undecided.
 RenderedImage render_judge_image(const Scene& scene, const FrameSetup& frame);
