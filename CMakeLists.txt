@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(blobcast LANGUAGES CXX)
+project(blobcast VERSION 0.5.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -77,7 +77,6 @@ add_library(blobcast_core_objects OBJECT
   host/render/sph_volumes.cpp
   host/render/ambient_grid.cpp
   host/render/ambient_render.cpp
-  host/render/frame_sequence.cpp
   host/io/image_output.cpp
   host/io/png_file.cpp
   host/io/exr_file.cpp
@@ -91,11 +90,19 @@ add_library(blobcast_core_objects OBJECT
   # judge and the double render, in a layer of their own above render.
   host/judge/independent_judge.cpp
   host/judge/reference_compare.cpp
+  # One render job for every front end (the CLI's render and sequences, the Python package).
+  host/app/render_job.cpp
+  host/app/frame_sequence.cpp
+  host/app/render_sequence.cpp
   ${EMBEDDED})
 target_include_directories(blobcast_core_objects PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/cl_kernels ${GLM_INCLUDE_DIR})
-target_compile_definitions(blobcast_core_objects PUBLIC CL_TARGET_OPENCL_VERSION=120)
+# The one version (project() above): blobcast --version, the Python package (pyproject.toml reads it here).
+target_compile_definitions(blobcast_core_objects PUBLIC CL_TARGET_OPENCL_VERSION=120
+                           BLOBCAST_VERSION="${PROJECT_VERSION}")
 target_link_libraries(blobcast_core_objects PUBLIC OpenCL::OpenCL nlohmann_json::nlohmann_json ZLIB::ZLIB PNG::PNG
                                                    OpenEXR::OpenEXR ${CMAKE_DL_LIBS})
+# Position-independent: the Python package's extension module links them too.
+set_target_properties(blobcast_core_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_library(blobcast_core STATIC)
 target_link_libraries(blobcast_core PUBLIC blobcast_core_objects)
 
@@ -187,7 +194,24 @@ add_dependencies(blobcast ${BLOBCAST_MODULES})
 install(TARGETS blobcast RUNTIME DESTINATION bin)
 install(TARGETS ${BLOBCAST_MODULES} LIBRARY DESTINATION lib/blobcast)
 
+# The Python package (python/, docs/python.md): on when pybind11 is installed (scripts/install-deps.sh).
+# Debian's interpreter by default: its headers, numpy and pytest are what install-deps.sh installs
+# (a python3 earlier on PATH may lack them); pip install . passes its own.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python 3.8 COMPONENTS Interpreter Development.Module QUIET)
+find_package(pybind11 CONFIG QUIET)
+set(BLOBCAST_PYTHON_DEFAULT ${pybind11_FOUND})
+if(BLOBCAST_SANITIZE)
+  set(BLOBCAST_PYTHON_DEFAULT OFF)  # an instrumented module cannot load into the plain interpreter
+endif()
+option(BLOBCAST_PYTHON "build the Python package's extension module (pybind11)" ${BLOBCAST_PYTHON_DEFAULT})
+
 include(CTest)
+if(BLOBCAST_PYTHON)
+  add_subdirectory(python)
+endif()
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()

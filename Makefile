@@ -13,7 +13,7 @@ FUZZ_SECONDS ?= 120
 N ?= 10
 MODE ?= clones
 
-.PHONY: all deps configure build render test test-main test-fuzz test-asan test-repeat fuzz-build asan-build fuzz clean
+.PHONY: all deps configure build python-venv render test test-main test-fuzz test-asan test-repeat fuzz-build asan-build fuzz clean
 
 all: build
 
@@ -32,7 +32,12 @@ render: build
 
 test: test-main test-fuzz test-asan
 
-test-main: build
+# The Python package's tests (ctest's python_package) run in this virtual environment: Debian's
+# interpreter with its numpy and pytest (scripts/install-deps.sh), nothing from the network.
+python-venv: deps
+	@[ -x $(BUILD)/python-venv/bin/python ] || /usr/bin/python3 -m venv --system-site-packages $(BUILD)/python-venv
+
+test-main: build python-venv
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
 # The parsers' libFuzzer targets (clang): a few seconds of fuzzing each, and the seed corpus

@@ -25,7 +25,6 @@ import argparse
 import hashlib
 import json
 import os
-import re
 import shutil
 import statistics
 import struct
@@ -184,10 +183,14 @@ def judge_image(a, render_args, inputs, size):
 
 
 def blobcast_image(a, render_args, size, tmp):
+    """blobcast's EXR and its figures (render --stats-json)."""
     exr = os.path.join(tmp, "blobcast.exr")
-    _, out = run_timed([a.blobcast, "render"] + render_args + ["--width", str(size), "--height", str(size),
-                                                               "--exr-compression", "none", "-o", exr])
-    return read_exr(exr)[0], out
+    stats_file = os.path.join(tmp, "blobcast.stats.json")
+    run_timed([a.blobcast, "render"] + render_args + ["--width", str(size), "--height", str(size),
+                                                      "--exr-compression", "none", "-o", exr,
+                                                      "--stats-json", stats_file])
+    with open(stats_file) as f:
+        return read_exr(exr)[0], json.load(f)
 
 
 def wrong_pixels(judge, hit, depth, median_radius):
@@ -312,12 +315,9 @@ def sph_frames(a):
                        str(bench_sph.THRESHOLD)]
         log(f"sph: {os.path.basename(frame)} vs splashsurf + Embree, {a.size}^2")
         with tempfile.TemporaryDirectory() as tmp:
-            ours, out = blobcast_image(a, render_args, a.size, tmp)
-            m = re.search(r"camera framed: position \[([^\]]+)\], look_at \[([^\]]+)\], fov_y ([0-9.eE+-]+)", out)
-            if not m:
-                sys.exit("bench peers: blobcast did not print its camera:\n" + out)
-            camera = ([float(v) for v in m.group(1).split(",")], [float(v) for v in m.group(2).split(",")],
-                      float(m.group(3)))
+            ours, stats = blobcast_image(a, render_args, a.size, tmp)
+            cam = stats["camera"]
+            camera = (cam["position"], cam["look_at"], cam["fov_y"])
             timed = [a.blobcast, "render"] + render_args + ["--width", str(a.size), "--height", str(a.size), "-o",
                                                             os.path.join(tmp, "b.png")]
             run_timed(timed)  # warm-up

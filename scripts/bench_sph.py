@@ -8,6 +8,7 @@ usage: bench_sph.py [FRAME ...] [--size 512] [--cube 0.5] [--blobcast build/bin/
 Frames default to the bunny and the 24k dam-break frame in ../shared/data/particles.
 Needs: pip install pysplashsurf embreex numpy OpenEXR (the script says so when they are missing)."""
 import argparse
+import json
 import os
 import re
 import subprocess
@@ -41,24 +42,20 @@ def exr_channels(exr):
 
 def blobcast_render(blobcast, frame, size, tmp):
     exr = os.path.join(tmp, "blobcast.exr")
+    stats_file = os.path.join(tmp, "blobcast.stats.json")
     cmd = [blobcast, "render", "--particles", frame, "--radius", str(SUPPORT), "--mode", "sph", "--threshold",
-           str(THRESHOLD), "--width", str(size), "--height", str(size), "-o", exr]
+           str(THRESHOLD), "--width", str(size), "--height", str(size), "-o", exr, "--stats-json", stats_file]
     subprocess.run(cmd, check=True, capture_output=True)  # warm: kernel caches
     t0 = time.perf_counter()
-    run = subprocess.run(cmd, check=True, capture_output=True, text=True)
+    subprocess.run(cmd, check=True, capture_output=True, text=True)
     wall = time.perf_counter() - t0
-    m = re.search(r"camera framed: position \[([^\]]+)\], look_at \[([^\]]+)\], fov_y ([0-9.eE+-]+)", run.stdout)
-    if not m:
-        sys.exit("bench sph: blobcast did not print its camera:\n" + run.stdout)
-    position = [float(v) for v in m.group(1).split(",")]
-    look_at = [float(v) for v in m.group(2).split(",")]
-    fov = float(m.group(3))
+    with open(stats_file) as f:
+        stats = json.load(f)  # render --stats-json: every figure of the log
+    cam = stats["camera"]
     alpha, depth = exr_channels(exr)
-    vol = re.search(r"sph: normalised volumes of \d+ particles in ([0-9.]+) s", run.stdout)
-    ren = re.search(r"rendered in ([0-9.]+) s", run.stdout)
     return {
-        "wall": wall, "volumes": float(vol.group(1)), "render": float(ren.group(1)),
-        "camera": (position, look_at, fov), "A": alpha, "Z": depth,
+        "wall": wall, "volumes": stats["seconds"]["sph_volumes"], "render": stats["seconds"]["render"],
+        "camera": (cam["position"], cam["look_at"], cam["fov_y"]), "A": alpha, "Z": depth,
     }
 
 

@@ -17,6 +17,8 @@ packages=(
   clang libclang-rt-14-dev
   # `blobcast bench scale`'s peer: POV-Ray's blob primitive (8 s, non-interactive)
   povray
+  # the Python package (python/, docs/python.md): its bindings, and numpy + pytest for its tests
+  pybind11-dev python3-dev python3-venv python3-numpy python3-pytest
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -97,6 +97,9 @@ TEST(Cli, HelpOnEachCommand)
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.output.find("--method"), std::string::npos);
   EXPECT_NE(run_cli("frobnicate").exit_code, 0);
+  CliRun v = run_cli("--version");
+  EXPECT_EQ(v.exit_code, 0);
+  EXPECT_EQ(v.output, std::string("blobcast ") + BLOBCAST_VERSION + "\n");
 }
 
 TEST(Cli, DevicesListsPoCL)

@@ -11,7 +11,7 @@
 
 #include "core/error.h"
 #include "io/image_output.h"
-#include "render/frame_sequence.h"
+#include "app/frame_sequence.h"
 #include "cli_runner.h"
 #include "test_support.h"
 

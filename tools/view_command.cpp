@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <optional>
 
+#include "app/render_job.h"
 #include "core/error.h"
-#include "io/particle_reader.h"
 #include "render/frame_setup.h"
 #include "scene/scene.h"
 #include "view/event_script.h"
@@ -158,6 +158,9 @@ int run_view_command(const std::vector<std::string>& args)
   if (!std::filesystem::is_directory(opt.save_dir)) fail("view: --save-dir ", opt.save_dir, ": not a folder");
 
   if (!events_arg.empty()) opt.events = parse_event_script(event_script_text(events_arg), "--events");
+  SettingsPatch patch;
+  patch.method = method;
+  patch.newton_tolerance = newton_tolerance;
   if (!sim_name.empty()) {
     SimulationChoice sim = choose_simulation(sim_name, preset);
     opt.name = "--sim " + sim_name;
@@ -165,22 +168,21 @@ int run_view_command(const std::vector<std::string>& args)
     Scene base = sim.scene;
     opt.load = [=]() {
       Scene s = base;
-      if (method) s.render.method = *method;
-      if (newton_tolerance) s.render.newton_tolerance = *newton_tolerance;
+      apply_settings_patch(patch, s);
       return s;
     };
     return run_view(opt);
   }
   opt.name = particles_path.empty() ? input : particles_path;
-  opt.load = [=]() {
-    Scene s;
-    if (!particles_path.empty()) s = particle_scene(read_particles(particles_path), radius, strength.value_or(1.0));
-    else s = load_scene(input);
-    if (method) s.render.method = *method;
-    if (newton_tolerance) s.render.newton_tolerance = *newton_tolerance;
-    validate_scene(s);
-    return s;
-  };
+  SceneSource source;
+  if (!particles_path.empty()) {
+    source.particles_path = particles_path;
+    source.radius = radius;
+    source.strength = strength;
+  } else {
+    source.scene_path = input;
+  }
+  opt.load = [=]() { return load_patched_scene(source, patch); };
   return run_view(opt);
 }
 

@@ -269,6 +269,7 @@ ClRuntime::~ClRuntime()
 void ClRuntime::forget_programs()
 {
   for (auto& [key, prog] : programs_) clReleaseProgram(prog);
+  programs_forgotten_ += programs_.size();
   programs_.clear();
 }
 

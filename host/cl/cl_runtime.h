@@ -63,6 +63,8 @@ class ClRuntime {
   // The options string of the last program() call, for the log.
   const std::string& last_build_options() const { return last_options_; }
   bool last_build_was_cached() const { return last_cached_; }
+  // Programs made in this process (built, or loaded from the on-disk cache), not found in memory.
+  size_t programs_made() const { return programs_.size() + programs_forgotten_; }
   // Drops the in-process programs, so the next program() call reads the kernel sources again
   // ($BLOBCAST_KERNEL_DIR) and rebuilds or loads them from the on-disk cache (view's reload).
   void forget_programs();
@@ -72,6 +74,7 @@ class ClRuntime {
   cl_context context_ = nullptr;
   cl_command_queue queue_ = nullptr;
   std::map<std::string, cl_program> programs_;
+  size_t programs_forgotten_ = 0;
   std::string last_options_;
   bool last_cached_ = false;
 };

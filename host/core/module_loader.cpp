@@ -23,9 +23,19 @@ fs::path executable_folder()
   return exe.parent_path();
 }
 
+// The folder of the binary that holds this code: the executable, or the Python package's
+// extension module (which keeps its modules beside it).
+fs::path code_folder()
+{
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&code_folder), &info) && info.dli_fname && info.dli_fname[0] == '/')
+    return fs::path(info.dli_fname).parent_path();
+  return executable_folder();
+}
+
 void* load_module(const std::string& file, const std::string& needed_for)
 {
-  fs::path here = executable_folder();
+  fs::path here = code_folder();
   const fs::path candidates[] = {here / file, (here / ".." / "lib" / "blobcast" / file).lexically_normal()};
   for (const fs::path& path : candidates) {
     if (!fs::exists(path)) continue;

@@ -10,6 +10,14 @@
 
 namespace bc {
 
+void check_output_folder(const std::string& path)
+{
+  namespace fs = std::filesystem;
+  fs::path dir = fs::path(path).parent_path();
+  if (!dir.empty() && !fs::is_directory(dir))
+    fail(path, ": output folder '", dir.string(), fs::exists(dir) ? "' is not a folder" : "' does not exist");
+}
+
 void write_through_temporary(const std::string& path, const std::function<void(const std::string&)>& write)
 {
   namespace fs = std::filesystem;

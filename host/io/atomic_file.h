@@ -6,6 +6,8 @@
 
 namespace bc {
 
+// Before any work: path's folder exists. Fails naming path and the folder.
+void check_output_folder(const std::string& path);
 void write_file_atomically(const std::string& path, const std::string& contents);
 
 // Calls write(temporary) with a path in path's folder that keeps path's extension (writers that

@@ -57,9 +57,7 @@ void check_image_format(const std::string& path)
 
 void check_image_output(const std::string& path)
 {
-  fs::path dir = fs::path(path).parent_path();
-  if (!dir.empty() && !fs::is_directory(dir))
-    fail(path, ": output folder '", dir.string(), fs::exists(dir) ? "' is not a folder" : "' does not exist");
+  check_output_folder(path);
   check_image_format(path);
 }
 

@@ -161,9 +161,9 @@ RenderParams frame_params(const Scene& scene, double median_radius)
   return p;
 }
 
+// The scene was validated by whoever loaded and patched it (app/render_job.h), once.
 void check_renderable(const Scene& scene)
 {
-  validate_scene(scene);
   if (scene.field.mode == BC_MODE_SPH)
     fail(scene.source, ": field.mode sph: the particle volumes must be resolved first (resolve_sph_volumes)");
 }

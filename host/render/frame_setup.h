@@ -62,6 +62,7 @@ struct FrameSetup {
   bool has_node_colors() const { return device_nodes ? device_nodes->colors != nullptr : !node_colors.empty(); }
 };
 
+// `scene` must be valid (validate_scene, after any overrides: app/render_job.h validates once).
 // binning == Device leaves `bins` empty: DeviceRenderer::render bins on the device.
 FrameSetup prepare_frame(const Scene& scene, Binning binning = Binning::Host);
 

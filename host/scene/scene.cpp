@@ -184,33 +184,21 @@ void parse_render(const json& j, const Where& w, RenderSettings& r)
 }
 
 // In camera space (x right, y up, z towards the viewer): a key light above left, a fill.
-// "nodes_file": {"path": ..., "radius": R, "strength": s}: the particles of a file, appended as nodes.
-void parse_nodes_file(const json& j, const Where& w, Scene& scene)
+// "nodes_file": {"path": ..., "radius": R, "strength": s}: which particles to append as nodes;
+// load_nodes_file reads them.
+NodesFile parse_nodes_file(const json& j, const Where& w)
 {
-  std::vector<SceneNode>& nodes = scene.nodes;
   check_keys(j, w, {"path", "radius", "strength"});
   if (!j.contains("path")) bad(w.at("path"), "missing (the particle file, relative to the scene file's folder)");
-  std::string rel = text_value(j["path"], w.at("path"));
-  if (rel.empty()) bad(w.at("path"), "is empty");
-  std::optional<double> radius;
+  NodesFile file;
+  file.path = text_value(j["path"], w.at("path"));
+  if (file.path.empty()) bad(w.at("path"), "is empty");
   if (j.contains("radius")) {
-    radius = number(j["radius"], w.at("radius"));
-    if (!(*radius > 0)) bad(w.at("radius"), *radius, " must be > 0");
+    file.radius = number(j["radius"], w.at("radius"));
+    if (!(*file.radius > 0)) bad(w.at("radius"), *file.radius, " must be > 0");
   }
-  double strength = j.contains("strength") ? number(j["strength"], w.at("strength")) : 1.0;
-  std::filesystem::path path(rel);
-  if (path.is_relative()) path = std::filesystem::path(w.file).parent_path() / path;
-  ParticleSet particles;
-  try {
-    particles = read_particles(path.string());
-  } catch (const Error& e) {
-    bad(w, e.what());
-  }
-  if (nodes.size() + particles.positions.size() > kMaxNodes)
-    bad(w, nodes.size(), " nodes and ", particles.positions.size(), " particles exceed the limit of ", kMaxNodes, " nodes");
-  size_t before = nodes.size();
-  append_particles(nodes, particles, radius, strength, w.file + ": " + w.at("radius").path);
-  append_particle_velocities(scene, particles, before);
+  if (j.contains("strength")) file.strength = number(j["strength"], w.at("strength"));
+  return file;
 }
 
 std::vector<Light> default_lights()
@@ -341,7 +329,7 @@ json parse_document(const std::string& text, const std::string& source, const st
 
 }  // namespace
 
-Scene parse_scene(const std::string& text, const std::string& source)
+Scene parse_scene_settings(const std::string& text, const std::string& source)
 {
   const std::optional<NodeArraySpan> span = scan_scene_text(text, source);
   std::optional<NodeArray> inline_nodes;
@@ -353,16 +341,13 @@ Scene parse_scene(const std::string& text, const std::string& source)
   scene.source = source;
   const bool has_file = doc.contains("nodes_file");
   if (!doc.contains("camera") && !has_file) bad(top.at("camera"), "missing (a scene needs a camera)");
+  scene.camera_given = doc.contains("camera");
   if (doc.contains("camera")) parse_camera(doc["camera"], top.at("camera"), scene.camera);
   if (doc.contains("field")) parse_field(doc["field"], top.at("field"), scene.field);
   if (!doc.contains("nodes") && !has_file) bad(top.at("nodes"), "missing (an empty list [] renders the background)");
   if (doc.contains("nodes")) parse_nodes(doc["nodes"], top.at("nodes"), inline_nodes, scene.nodes);
   if (!scene.nodes.empty()) scene.velocity_source = source + ": nodes (given inline, without velocities)";
-  if (has_file) parse_nodes_file(doc["nodes_file"], top.at("nodes_file"), scene);
-  if (!doc.contains("camera")) {  // nodes_file without a camera: one that frames the nodes
-    if (scene.nodes.empty()) bad(top.at("camera"), "missing, and there are no nodes to frame (nodes_file has no particles)");
-    scene.camera = frame_nodes(scene.nodes);
-  }
+  if (has_file) scene.nodes_file = parse_nodes_file(doc["nodes_file"], top.at("nodes_file"));
   scene.lights = default_lights();
   if (doc.contains("lights")) {
     parse_lights(doc["lights"], top.at("lights"), scene.lights);
@@ -371,6 +356,43 @@ Scene parse_scene(const std::string& text, const std::string& source)
   if (doc.contains("material")) parse_material(doc["material"], top.at("material"), scene.material);
   if (doc.contains("background")) parse_background(doc["background"], top.at("background"), scene.background);
   if (doc.contains("render")) parse_render(doc["render"], top.at("render"), scene.render);
+  return scene;
+}
+
+void load_nodes_file(Scene& scene)
+{
+  Where top{scene.source, ""};
+  if (scene.nodes_file) {
+    const NodesFile& file = *scene.nodes_file;
+    Where w = top.at("nodes_file");
+    std::filesystem::path path(file.path);
+    if (path.is_relative()) path = std::filesystem::path(scene.source).parent_path() / path;
+    ParticleSet particles;
+    try {
+      particles = read_particles(path.string());
+    } catch (const Error& e) {
+      bad(w, e.what());
+    }
+    if (scene.nodes.size() + particles.positions.size() > kMaxNodes)
+      bad(w, scene.nodes.size(), " nodes and ", particles.positions.size(), " particles exceed the limit of ", kMaxNodes,
+          " nodes");
+    size_t before = scene.nodes.size();
+    append_particles(scene.nodes, particles, file.radius, file.strength, scene.source + ": " + w.at("radius").path);
+    append_particle_velocities(scene, particles, before);
+  }
+  if (!scene.camera_given) {  // nodes_file without a camera: one that frames the nodes
+    if (scene.nodes.empty()) bad(top.at("camera"), "missing, and there are no nodes to frame (nodes_file has no particles)");
+    int width = scene.camera.width, height = scene.camera.height;
+    scene.camera = frame_nodes(scene.nodes);
+    scene.camera.width = width;
+    scene.camera.height = height;
+  }
+}
+
+Scene parse_scene(const std::string& text, const std::string& source)
+{
+  Scene scene = parse_scene_settings(text, source);
+  load_nodes_file(scene);
   validate_scene(scene);
   return scene;
 }
@@ -470,11 +492,11 @@ Scene particle_scene(const ParticleSet& particles, std::optional<double> radius,
   append_particle_velocities(s, particles, 0);
   if (s.nodes.empty()) fail(particles.source, ": no particles to render");
   s.camera = frame_nodes(s.nodes);
-  validate_scene(s);
+  s.camera_given = false;
   return s;
 }
 
-Scene load_scene(const std::string& path)
+std::string read_scene_text(const std::string& path)
 {
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path, ": cannot open the scene file");
@@ -491,7 +513,9 @@ Scene load_scene(const std::string& path)
   while (in && (in.read(chunk.data(), static_cast<std::streamsize>(chunk.size())) || in.gcount() > 0))
     text.append(chunk.data(), static_cast<size_t>(in.gcount()));
   if (in.bad()) fail(path, ": read error");
-  return parse_scene(text, path);
+  return text;
 }
+
+Scene load_scene(const std::string& path) { return parse_scene(read_scene_text(path), path); }
 
 }  // namespace bc

@@ -65,9 +65,18 @@ struct RenderSettings {
   int ambient_resolution = 64;      // the ambient grid's cells along its longest axis
 };
 
+// "nodes_file": particles appended as nodes. The path as written (a sequence's frame pattern
+// until a frame is chosen), relative to the scene file's folder.
+struct NodesFile {
+  std::string path;
+  std::optional<double> radius;
+  double strength = 1;
+};
+
 struct Scene {
   std::string source;  // file name, for messages
   Camera camera;
+  bool camera_given = true;  // false: framed from the nodes (no "camera" key)
   FieldSettings field;
   std::vector<SceneNode> nodes;
   std::vector<Light> lights;
@@ -79,6 +88,7 @@ struct Scene {
   // empty; velocity_source names where nodes without one came from (messages).
   std::vector<glm::dvec3> node_velocity;
   std::string velocity_source;
+  std::optional<NodesFile> nodes_file;
 };
 
 // Limits that refuse absurd inputs before anything is allocated.
@@ -94,8 +104,16 @@ inline constexpr double kMaxNodeExtent = 1e18;
 inline constexpr int kMaxKLargest = 64;
 inline constexpr int kMaxAmbientResolution = 1024;
 
+// A scene file's whole scene: parsed, its nodes_file read, its camera framed, validated.
 Scene load_scene(const std::string& path);
 Scene parse_scene(const std::string& text, const std::string& source);
+
+// The parts of a scene: the file parsed without reading nodes_file (a sequence's frame
+// pattern), framing a missing camera or validating; then the nodes file read and the camera
+// framed (load_nodes_file); then validate_scene, once, after any overrides.
+std::string read_scene_text(const std::string& path);
+Scene parse_scene_settings(const std::string& text, const std::string& source);
+void load_nodes_file(Scene& scene);
 
 struct ParticleSet;  // io/particle_reader.h
 
@@ -111,7 +129,8 @@ void append_particles(std::vector<SceneNode>& nodes, const ParticleSet& particle
                       double strength, const std::string& where);
 
 // The scene of `blobcast render --particles` (no scene file): kernel cubic, mode sum,
-// threshold 0.5, the default lights and material, a camera that frames the particles.
+// threshold 0.5, the default lights and material, a camera that frames the particles. Not yet
+// validated (validate_scene, after any overrides).
 Scene particle_scene(const ParticleSet& particles, std::optional<double> radius, double strength);
 
 // Checks what the parser cannot see alone (also after command-line overrides).

@@ -1,4 +1,4 @@
-#include "render/frame_sequence.h"
+#include "app/frame_sequence.h"
 
 #include <chrono>
 #include <cstdlib>

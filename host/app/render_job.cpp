@@ -1,0 +1,260 @@
+#include "app/render_job.h"
+
+#include <chrono>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/shared_types_host.h"
+#include "io/particle_reader.h"
+#include "judge/reference_compare.h"
+#include "render/ambient_render.h"
+#include "render/sph_volumes.h"
+
+namespace bc {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+template <typename... Args>
+void log_line(std::FILE* log, const char* format, Args... args)
+{
+  if (log) std::fprintf(log, format, args...);
+}
+
+// The scene before the patch: read from its file, framed from its particles, or given.
+Scene source_scene(const SceneSource& source, RenderResult& result, std::FILE* log)
+{
+  if (source.scene) {
+    Scene scene = *source.scene;
+    if (scene.nodes_file) load_nodes_file(scene);
+    return scene;
+  }
+  if (!source.particles_path.empty()) {
+    auto t0 = std::chrono::steady_clock::now();
+    ParticleSet particles = read_particles(source.particles_path);
+    result.read_seconds = seconds_since(t0);
+    result.particles_read = particles.positions.size();
+    log_line(log, "blobcast: read %zu particles from %s in %.3f s (per-particle:%s%s%s%s)\n",
+             particles.positions.size(), source.particles_path.c_str(), result.read_seconds,
+             particles.radius.empty() ? "" : " radius", particles.strength.empty() ? "" : " strength",
+             particles.velocity.empty() ? "" : " velocity",
+             particles.radius.empty() && particles.strength.empty() && particles.velocity.empty() ? " none" : "");
+    return particle_scene(particles, source.radius, source.strength.value_or(1.0));
+  }
+  if (source.scene_path.empty()) fail("render: no scene given (a scene file, a particle file or a scene)");
+  auto t0 = std::chrono::steady_clock::now();
+  Scene scene = parse_scene_settings(read_scene_text(source.scene_path), source.scene_path);
+  load_nodes_file(scene);
+  result.read_seconds = seconds_since(t0);
+  return scene;
+}
+
+void print_stats(std::FILE* log, const RenderStats& s, int repeat)
+{
+  if (!s.ambient_summary.empty()) log_line(log, "blobcast: %s\n", s.ambient_summary.c_str());
+  log_line(log, "blobcast: binning: %s, %.3f ms (%zu tile entries, longest list %u)\n",
+           s.device_binning ? "device" : "host", s.binning_seconds * 1e3, s.tile_entries, s.longest_list);
+  double seconds = s.binning_seconds + s.ambient_build_seconds + s.kernel_seconds;
+  log_line(log, "blobcast: rendered in %.4f s (binning %.4f s, %zu tile entries; render %.4f s%s): %.2f Mrays/s\n",
+           seconds, s.binning_seconds, s.tile_entries, s.kernel_seconds, repeat > 1 ? ", fastest" : "",
+           s.rays / seconds * 1e-6);
+  log_line(log, "blobcast: %.2f field evaluations/ray, %.2f Newton iterations/ray\n", s.mean_evaluations,
+           s.mean_iterations);
+  log_line(log, "blobcast: %zu hits (%zu by Newton, %zu certified by interval), %zu rays fell back, %zu unresolved%s\n",
+           s.hits, s.newton_hits, s.interval_hits, s.fell_back, s.unresolved,
+           s.streamed ? (", " + std::to_string(s.streamed) + " rays streamed past the ray cache").c_str() : "");
+  if (s.uncertified)
+    log_line(log,
+             "blobcast: %zu rays skipped a segment thinner than render.hit_tolerance that the bounds could not "
+             "exclude (flag %u in the EXR's flags channel)\n",
+             s.uncertified, BC_FLAG_UNCERTIFIED);
+}
+
+}  // namespace
+
+const char* host_engine_description(RenderEngine engine)
+{
+  return engine == RenderEngine::Judge ? "independent judge (C++, double precision, every node, 2 threads)"
+                                       : "double render (the render path's algorithm in C++ double, 2 threads)";
+}
+
+void apply_settings_patch(const SettingsPatch& p, Scene& s)
+{
+  if (p.camera) s.camera = *p.camera;
+  if (p.width) s.camera.width = *p.width;
+  if (p.height) s.camera.height = *p.height;
+  if (p.kernel) s.field.kernel = *p.kernel;
+  if (p.mode) s.field.mode = *p.mode;
+  if (p.threshold) s.field.threshold = *p.threshold;
+  if (p.method) s.render.method = *p.method;
+  if (p.tile_size) s.render.tile_size = *p.tile_size;
+  if (p.newton_tolerance) s.render.newton_tolerance = *p.newton_tolerance;
+  if (p.max_newton_iterations) s.render.max_newton_iterations = *p.max_newton_iterations;
+  if (p.interval_budget) s.render.interval_budget = *p.interval_budget;
+  if (p.k_largest) s.render.k_largest = *p.k_largest;
+  if (p.ambient_resolution) s.render.ambient_resolution = *p.ambient_resolution;
+  if (p.color_by) s.material.color_by = *p.color_by;
+  if (p.color_range) s.material.color_range = *p.color_range;
+}
+
+RenderSession::~RenderSession() = default;
+
+ClRuntime& RenderSession::runtime()
+{
+  if (!runtime_) runtime_ = std::make_unique<ClRuntime>(device_);
+  return *runtime_;
+}
+
+DeviceRenderer& RenderSession::renderer()
+{
+  if (!renderer_) renderer_ = std::make_unique<DeviceRenderer>(runtime());
+  return *renderer_;
+}
+
+Scene load_patched_scene(const SceneSource& source, const SettingsPatch& patch)
+{
+  RenderResult unused;
+  Scene scene = source_scene(source, unused, nullptr);
+  apply_settings_patch(patch, scene);
+  validate_scene(scene);
+  return scene;
+}
+
+RenderResult run_render_job(RenderSession& session, const RenderRequest& q, std::FILE* log)
+{
+  auto job_start = std::chrono::steady_clock::now();
+  if (q.repeat < 1 || q.repeat > 1000) fail("render.repeat: ", q.repeat, " is outside 1..1000");
+  for (const std::string& out : q.outputs) check_image_output(out);  // before the render, not after
+  RenderResult result;
+  Scene scene = source_scene(q.source, result, log);
+  if (!q.source.particles_path.empty()) {
+    const Camera& c = scene.camera;
+    log_line(log, "blobcast: camera framed: position [%g, %g, %g], look_at [%g, %g, %g], fov_y %g\n", c.position.x,
+             c.position.y, c.position.z, c.look_at.x, c.look_at.y, c.look_at.z, c.fov_y);
+  }
+  apply_settings_patch(q.patch, scene);
+  validate_scene(scene);
+
+  const bool on_device = q.engine == RenderEngine::Device;
+  if (on_device) {
+    result.device = session.runtime().description();
+    log_line(log, "blobcast: device: %s\n", result.device.c_str());
+  } else {
+    result.device = host_engine_description(q.engine);
+  }
+  if (scene.field.mode == BC_MODE_SPH) {
+    scene = resolve_sph_volumes(scene, on_device ? &session.runtime() : nullptr, &result.sph_seconds);
+    log_line(log, "blobcast: sph: normalised volumes of %zu particles in %.4f s (%s)\n", scene.nodes.size(),
+             result.sph_seconds, on_device ? "device" : "host reference");
+  }
+  FrameSetup frame = prepare_frame(scene, on_device ? q.binning : Binning::Host);
+  const RenderParams& p = frame.params;
+  result.params = p;
+  log_line(log, "blobcast: scene %s: %zu nodes, %s/%s, T = %g, %dx%d, tile %d, method %s\n", scene.source.c_str(),
+           scene.nodes.size(), kernel_name(p.kernel_family), mode_name(p.field_mode), scene.field.threshold, p.width,
+           p.height, p.tile_size, method_name(p.method));
+
+  RenderedImage& img = result.image;
+  if (!on_device) {
+    log_line(log, "blobcast: device: %s\n", result.device.c_str());
+    if (q.engine == RenderEngine::Judge && scene.render.k_largest > 0)
+      log_line(log, "blobcast: the judge renders the exact field, not render.k_largest's approximation "
+                    "(--double-reference renders that)\n");
+    img = q.engine == RenderEngine::Judge ? render_judge_image(scene, frame) : render_host_reference(frame);
+    img.stats.binning_seconds = frame.binning_seconds;
+    img.stats.tile_entries = frame.bins.node_index.size();
+  } else {
+    DeviceRenderer& renderer = session.renderer();
+    for (int r = 0; r < q.repeat; ++r) {
+      RenderedImage next = renderer.render(frame);
+      if (r == 0 || next.stats.kernel_seconds < img.stats.kernel_seconds) img = std::move(next);
+      if (r == 0) {
+        result.build_options = renderer.build_options();
+        result.build_cached = session.runtime().last_build_was_cached();
+        log_line(log, "blobcast: kernel variant: %s (%s in %.2f s)\n", result.build_options.c_str(),
+                 result.build_cached ? "loaded from cache" : "built", img.stats.build_seconds);
+      }
+    }
+  }
+  print_stats(log, img.stats, q.repeat);
+  auto write_start = std::chrono::steady_clock::now();
+  for (const std::string& out : q.outputs) {
+    write_image(out, img, q.image_options);
+    result.written.push_back(out);
+    log_line(log, "blobcast: wrote %s\n", out.c_str());
+  }
+  result.write_seconds = seconds_since(write_start);
+  if (log && img.stats.unresolved)
+    std::fprintf(stderr, "blobcast: warning: %zu pixels unresolved (status 3 in the EXR)\n", img.stats.unresolved);
+  session.count_job();
+  result.session_jobs = session.jobs();
+  result.session_programs_made = session.has_runtime() ? session.runtime().programs_made() : 0;
+  result.scene = std::move(scene);
+  result.total_seconds = seconds_since(job_start);
+  return result;
+}
+
+nlohmann::json camera_json(const Camera& c)
+{
+  auto vec = [](const glm::dvec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); };
+  return {{"position", vec(c.position)}, {"look_at", vec(c.look_at)}, {"up", vec(c.up)},
+          {"fov_y", c.fov_y},           {"width", c.width},          {"height", c.height}};
+}
+
+nlohmann::json render_stats_json(const RenderResult& r)
+{
+  const RenderStats& s = r.image.stats;
+  const RenderParams& p = r.params;
+  double render_seconds = s.binning_seconds + s.ambient_build_seconds + s.kernel_seconds;
+  nlohmann::json j;
+  j["device"] = r.device;
+  j["kernel_variant"] = r.build_options;
+  j["kernel_variant_cached"] = r.build_cached;
+  j["scene"] = {{"source", r.scene.source},
+                {"nodes", r.scene.nodes.size()},
+                {"kernel", kernel_name(p.kernel_family)},
+                {"mode", mode_name(r.scene.field.mode)},
+                {"rendered_mode", mode_name(p.field_mode)},
+                {"threshold", r.scene.field.threshold},
+                {"width", p.width},
+                {"height", p.height},
+                {"tile", p.tile_size},
+                {"method", method_name(p.method)}};
+  j["camera"] = camera_json(r.scene.camera);
+  j["seconds"] = {{"read", r.read_seconds},
+                  {"sph_volumes", r.sph_seconds},
+                  {"binning", s.binning_seconds},
+                  {"binning_on_device", s.device_binning},
+                  {"ambient_build", s.ambient_build_seconds},
+                  {"kernel", s.kernel_seconds},
+                  {"kernel_build", s.build_seconds},
+                  {"render", render_seconds},
+                  {"write", r.write_seconds},
+                  {"job", r.total_seconds}};
+  j["mrays_per_second"] = render_seconds > 0 ? s.rays / render_seconds * 1e-6 : 0.0;
+  j["rays"] = s.rays;
+  j["evaluations_per_ray"] = s.mean_evaluations;
+  j["newton_iterations_per_ray"] = s.mean_iterations;
+  j["hits"] = s.hits;
+  j["newton_hits"] = s.newton_hits;
+  j["interval_hits"] = s.interval_hits;
+  j["fell_back"] = s.fell_back;
+  j["streamed"] = s.streamed;
+  j["unresolved"] = s.unresolved;
+  j["uncertified"] = s.uncertified;
+  j["tile_entries"] = s.tile_entries;
+  j["longest_tile_list"] = s.longest_list;
+  if (!s.ambient_summary.empty()) j["ambient"] = s.ambient_summary;
+  if (r.particles_read) j["particles_read"] = r.particles_read;
+  j["outputs"] = r.written;
+  // One process, several renders (Python, sequences): the context and kernels are made once.
+  j["session"] = {{"jobs", r.session_jobs}, {"programs_made", r.session_programs_made}};
+  return j;
+}
+
+}  // namespace bc

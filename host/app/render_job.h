@@ -1,0 +1,113 @@
+#pragma once
+// One render job for every front end: the CLI's `render` and each frame of a sequence, and the
+// Python package. A job loads its scene, applies a settings patch, validates once, resolves
+// `sph` volumes, prepares the frame, renders it and writes the outputs; a RenderSession keeps
+// the OpenCL context and the compiled kernels for the jobs after the first.
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "io/image_output.h"
+#include "render/frame_setup.h"
+#include "render/renderer.h"
+#include "scene/scene.h"
+
+namespace bc {
+
+// Settings that override the scene's (the CLI's flags, Python's keyword arguments); an empty
+// field leaves the scene's value. Applied in the order of the fields, before validation, so a
+// bad value is reported like one in the file, naming the setting (camera.width, field.kernel).
+struct SettingsPatch {
+  std::optional<Camera> camera;  // the whole camera (Python's camera=...; a sequence's fixed one)
+  std::optional<int> width, height;
+  std::optional<int> kernel, mode;  // BC_KERNEL_*, BC_MODE_*
+  std::optional<double> threshold;
+  std::optional<int> method;  // BC_METHOD_*
+  std::optional<int> tile_size;
+  std::optional<double> newton_tolerance;
+  std::optional<int> max_newton_iterations, interval_budget, k_largest, ambient_resolution;
+  std::optional<std::string> color_by;
+  std::optional<std::pair<double, double>> color_range;
+};
+void apply_settings_patch(const SettingsPatch& patch, Scene& scene);
+
+// Where the scene comes from: a scene file, a particle file (framed as `render --particles`), or
+// a scene already in memory.
+struct SceneSource {
+  std::string scene_path;
+  std::string particles_path;
+  std::optional<double> radius, strength;  // particles_path's defaults for files without them
+  std::optional<Scene> scene;
+};
+
+// Who renders: the OpenCL device, or on the host the independent judge (--reference) or the
+// render path compiled in double (--double-reference).
+enum class RenderEngine { Device, Judge, DoubleReference };
+// The log's "device:" line for the two host engines.
+const char* host_engine_description(RenderEngine engine);
+
+struct RenderRequest {
+  SceneSource source;
+  SettingsPatch patch;
+  std::vector<std::string> outputs;  // .png .exr, or what OpenImageIO writes
+  ImageWriteOptions image_options;
+  RenderEngine engine = RenderEngine::Device;
+  Binning binning = Binning::Device;
+  int repeat = 1;  // render this many times and keep the fastest (timing)
+};
+
+// The OpenCL device and the render kernels, made on the first device job and reused by the next.
+class RenderSession {
+ public:
+  explicit RenderSession(std::string device = {}) : device_(std::move(device)) {}
+  ~RenderSession();
+  RenderSession(const RenderSession&) = delete;
+  RenderSession& operator=(const RenderSession&) = delete;
+  ClRuntime& runtime();
+  DeviceRenderer& renderer();
+  bool has_runtime() const { return runtime_ != nullptr; }
+  size_t jobs() const { return jobs_; }
+  void count_job() { ++jobs_; }
+  const std::string& device() const { return device_; }
+
+ private:
+  std::string device_;
+  std::unique_ptr<ClRuntime> runtime_;
+  std::unique_ptr<DeviceRenderer> renderer_;
+  size_t jobs_ = 0;
+};
+
+struct RenderResult {
+  Scene scene;  // as rendered: patched, validated, sph volumes resolved
+  RenderParams params;
+  RenderedImage image;
+  std::string device;          // the device's description, or the host renderer's
+  std::string build_options;   // the kernel variant (device renders)
+  bool build_cached = false;
+  size_t session_jobs = 0;           // this job included
+  size_t session_programs_made = 0;  // kernel programs built or loaded by the session so far
+  size_t particles_read = 0;   // SceneSource::particles_path
+  double read_seconds = 0, sph_seconds = 0, write_seconds = 0, total_seconds = 0;
+  std::vector<std::string> written;
+};
+
+// The source's scene with the patch applied, validated (once): what a job renders before `sph`
+// volumes are resolved (the viewer's loads and reloads).
+Scene load_patched_scene(const SceneSource& source, const SettingsPatch& patch);
+
+// Runs one job. `log` (stdout for the CLI, nullptr for none) gets the lines `blobcast render`
+// prints, as the job goes. Throws bc::Error naming the input and the cause.
+RenderResult run_render_job(RenderSession& session, const RenderRequest& request, std::FILE* log = stdout);
+
+// Every figure of a result (`render --stats-json`, Python's Image.stats): device, times,
+// Mrays/s, evaluations per ray, hits, fallbacks, unresolved, the camera.
+nlohmann::json render_stats_json(const RenderResult& result);
+// The camera in the scene format's keys (position, look_at, up, fov_y, width, height).
+nlohmann::json camera_json(const Camera& camera);
+
+}  // namespace bc

@@ -1,0 +1,141 @@
+// The one render job (app/render_job.h): sources, the settings patch validated once, one
+// session reused across jobs, the stats every front end reports, and `render --stats-json`.
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "app/render_job.h"
+#include "cli_runner.h"
+#include "core/error.h"
+#include "io/exr_file.h"
+#include "test_support.h"
+
+namespace bc::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kScene = std::string(BLOBCAST_SOURCE_DIR) + "/data/default.json";
+
+fs::path fresh_dir(const std::string& name)
+{
+  fs::path d = fs::path(BLOBCAST_TEST_OUTPUT_DIR) / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+RenderRequest small_request(int width, int height)
+{
+  RenderRequest q;
+  q.source.scene_path = kScene;
+  q.patch.width = width;
+  q.patch.height = height;
+  return q;
+}
+
+TEST(RenderJob, PatchAppliesBeforeTheOneValidationAndNamesTheSetting)
+{
+  RenderSession session;
+  RenderResult r = run_render_job(session, small_request(40, 24), nullptr);
+  EXPECT_EQ(r.image.width, 40);
+  EXPECT_EQ(r.image.height, 24);
+  EXPECT_EQ(r.image.pixels.size(), 40u * 24u);
+  EXPECT_GT(r.image.stats.hits, 0u);
+  EXPECT_EQ(r.scene.camera.width, 40);
+
+  RenderRequest bad = small_request(0, 24);
+  try {
+    run_render_job(session, bad, nullptr);
+    FAIL() << "width 0 rendered";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("camera.width"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("default.json"), std::string::npos) << e.what();
+  }
+  RenderRequest bad_threshold = small_request(8, 8);
+  bad_threshold.patch.threshold = -1;
+  EXPECT_THROW(run_render_job(session, bad_threshold, nullptr), Error);
+}
+
+// A loop of jobs pays for the context and the kernel build once: the same runtime and renderer,
+// and the same pixels each time.
+TEST(RenderJob, SessionIsReusedAcrossJobs)
+{
+  RenderSession session;
+  RenderResult first = run_render_job(session, small_request(32, 32), nullptr);
+  ClRuntime* runtime = &session.runtime();
+  DeviceRenderer* renderer = &session.renderer();
+  for (int i = 0; i < 3; ++i) {
+    RenderResult next = run_render_job(session, small_request(32, 32), nullptr);
+    EXPECT_EQ(&session.runtime(), runtime);
+    EXPECT_EQ(&session.renderer(), renderer);
+    ASSERT_EQ(next.image.pixels.size(), first.image.pixels.size());
+    for (size_t p = 0; p < next.image.pixels.size(); ++p) {
+      ASSERT_EQ(next.image.pixels[p].normal_depth.w, first.image.pixels[p].normal_depth.w) << p;
+      ASSERT_EQ(next.image.pixels[p].rgba.x, first.image.pixels[p].rgba.x) << p;
+    }
+  }
+}
+
+// A scene in memory renders as the same scene read from its file.
+TEST(RenderJob, SceneInMemoryEqualsSceneFile)
+{
+  RenderSession session;
+  RenderRequest from_file = small_request(24, 24);
+  RenderRequest in_memory = small_request(24, 24);
+  in_memory.source.scene_path.clear();
+  in_memory.source.scene = load_scene(kScene);
+  RenderResult a = run_render_job(session, from_file, nullptr), b = run_render_job(session, in_memory, nullptr);
+  ASSERT_EQ(a.image.pixels.size(), b.image.pixels.size());
+  for (size_t p = 0; p < a.image.pixels.size(); ++p)
+    ASSERT_EQ(a.image.pixels[p].normal_depth.w, b.image.pixels[p].normal_depth.w) << p;
+  EXPECT_EQ(a.image.stats.hits, b.image.stats.hits);
+}
+
+TEST(RenderJob, StatsJsonCarriesTheLogsFigures)
+{
+  RenderSession session;
+  RenderResult r = run_render_job(session, small_request(30, 20), nullptr);
+  nlohmann::json j = render_stats_json(r);
+  EXPECT_EQ(j["hits"].get<size_t>(), r.image.stats.hits);
+  EXPECT_EQ(j["unresolved"].get<size_t>(), r.image.stats.unresolved);
+  EXPECT_EQ(j["fell_back"].get<size_t>(), r.image.stats.fell_back);
+  EXPECT_EQ(j["rays"].get<size_t>(), 600u);
+  EXPECT_DOUBLE_EQ(j["evaluations_per_ray"].get<double>(), r.image.stats.mean_evaluations);
+  EXPECT_GT(j["mrays_per_second"].get<double>(), 0);
+  EXPECT_EQ(j["camera"]["width"].get<int>(), 30);
+  EXPECT_EQ(j["camera"]["position"].size(), 3u);
+  EXPECT_EQ(j["scene"]["nodes"].get<size_t>(), r.scene.nodes.size());
+  EXPECT_EQ(j["device"].get<std::string>(), session.runtime().description());
+  EXPECT_GE(j["seconds"]["job"].get<double>(), j["seconds"]["kernel"].get<double>());
+}
+
+TEST(RenderJob, CliStatsJsonMatchesTheExrAndFailsEarlyOnAMissingFolder)
+{
+  fs::path d = fresh_dir("render_job_stats");
+  CliRun ok = run_blobcast_logged("render " + kScene + " --width 36 --height 28 -o " + (d / "x.exr").string() +
+                                      " --stats-json " + (d / "stats.json").string(),
+                                  test_log(BLOBCAST_TEST_OUTPUT_DIR, "stats_json_"));
+  ASSERT_EQ(ok.exit_code, 0) << ok.output;
+  std::ifstream in(d / "stats.json");
+  nlohmann::json j = nlohmann::json::parse(in);
+  RenderedImage img = read_exr((d / "x.exr").string());
+  size_t hits = 0;
+  for (const PixelResult& p : img.pixels) hits += p.rgba.w == 1.0f;
+  EXPECT_EQ(j["hits"].get<size_t>(), hits);
+  EXPECT_EQ(j["scene"]["width"].get<int>(), 36);
+  EXPECT_EQ(j["outputs"][0].get<std::string>(), (d / "x.exr").string());
+
+  CliRun missing = run_blobcast_logged("render " + kScene + " --width 8 --height 8 -o " + (d / "y.png").string() +
+                                           " --stats-json " + (d / "no" / "stats.json").string(),
+                                       test_log(BLOBCAST_TEST_OUTPUT_DIR, "stats_json_"));
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_NE(missing.output.find("output folder"), std::string::npos) << missing.output;
+  EXPECT_EQ(missing.output.find("rendered in"), std::string::npos) << "failed only after the render";
+  EXPECT_FALSE(fs::exists(d / "y.png"));
+}
+
+}  // namespace
+}  // namespace bc::test
