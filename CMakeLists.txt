@@ -86,6 +86,7 @@ add_library(blobcast_core_objects OBJECT
   host/io/ply_file.cpp
   host/io/particle_reader.cpp
   host/scene/camera_framing.cpp
+  host/scene/camera_matrices.cpp
   # The judges of correctness (render --reference; the tests, bench tradeoff): the independent
   # judge and the double render, in a layer of their own above render.
   host/judge/independent_judge.cpp

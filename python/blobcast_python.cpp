@@ -82,7 +82,7 @@ class Image {
   }
   py::object camera() const { return to_python(camera_json(result_.scene.camera)); }
   py::object stats() const { return to_python(render_stats_json(result_)); }
-  void save(const std::string& path) const { write_image(path, result_.image); }
+  void save(const std::string& path) const { write_image(path, result_.image, result_.image_options); }
 
  private:
   static bool is_hit(const PixelResult& p) { return p.status == BC_STATUS_NEWTON || p.status == BC_STATUS_INTERVAL; }

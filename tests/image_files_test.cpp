@@ -57,7 +57,8 @@ RenderedImage synthetic_image(int w, int h)
 }
 
 // The fields the EXR holds, as read_exr returns them.
-void expect_same_aovs(const RenderedImage& written, const RenderedImage& read, const std::string& what)
+void expect_same_aovs(const RenderedImage& written, const RenderedImage& read, const std::string& what,
+                      float miss_depth = kDefaultMissDepth)
 {
   ASSERT_EQ(read.width, written.width) << what;
   ASSERT_EQ(read.height, written.height) << what;
@@ -66,7 +67,7 @@ void expect_same_aovs(const RenderedImage& written, const RenderedImage& read, c
     const PixelResult &a = written.pixels[k], &b = read.pixels[k];
     bool hit = is_hit(a);
     bool same = a.rgba.x == b.rgba.x && a.rgba.y == b.rgba.y && a.rgba.z == b.rgba.z &&
-                b.rgba.w == (hit ? 1.0f : 0.0f) && b.normal_depth.w == (hit ? a.normal_depth.w : 0.0f) &&
+                b.rgba.w == (hit ? 1.0f : 0.0f) && b.normal_depth.w == (hit ? a.normal_depth.w : miss_depth) &&
                 a.normal_depth.x == b.normal_depth.x && a.normal_depth.y == b.normal_depth.y &&
                 a.normal_depth.z == b.normal_depth.z && a.status == b.status &&
                 a.newton_iterations == b.newton_iterations && a.field_evaluations == b.field_evaluations &&
@@ -133,7 +134,8 @@ TEST(ImageFiles, ExrKeepsEveryChannelUnderEveryLosslessCompression)
     for (size_t k = 0; k < img.pixels.size(); ++k) {
       const PixelResult &a = img.pixels[k], &b = r.pixels[k];
       bool close = std::abs(a.rgba.x - b.rgba.x) < 0.02f && std::abs(a.rgba.z - b.rgba.z) < 0.02f &&
-                   std::abs((is_hit(a) ? a.normal_depth.w : 0.0f) - b.normal_depth.w) < 1e-3f &&
+                   (is_hit(a) ? std::abs(a.normal_depth.w - b.normal_depth.w) < 1e-3f
+                              : b.normal_depth.w == kDefaultMissDepth) &&
                    a.status == b.status && a.field_evaluations == b.field_evaluations;
       wrong += !close;
     }
@@ -318,7 +320,7 @@ TEST(ImageFiles, CompressionTableOfARender)
     // A file from before the flags channel existed reads with flags 0.
     RenderedImage unflagged = img;
     for (PixelResult& p : unflagged.pixels) p.flags = 0;
-    expect_same_aovs(unflagged, read_exr(path), "OpenImageIO zip, no flags channel");
+    expect_same_aovs(unflagged, read_exr(path), "OpenImageIO zip, no flags channel", 0.0f);
   }
   std::vector<uint8_t> bytes = rgba8_of(img);
   for (int level : {kPngZlibLevel, 6}) {

@@ -1,8 +1,11 @@
 // The one render job (app/render_job.h): sources, the settings patch validated once, one
 // session reused across jobs, the stats every front end reports, and `render --stats-json`.
 #include <filesystem>
+#include <cmath>
 #include <fstream>
 
+#include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfStandardAttributes.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -135,6 +138,63 @@ TEST(RenderJob, CliStatsJsonMatchesTheExrAndFailsEarlyOnAMissingFolder)
   EXPECT_NE(missing.output.find("output folder"), std::string::npos) << missing.output;
   EXPECT_EQ(missing.output.find("rendered in"), std::string::npos) << "failed only after the render";
   EXPECT_FALSE(fs::exists(d / "y.png"));
+}
+
+// Misses are Z = inf unless --miss-depth says otherwise; the camera travels with the EXR as
+// worldToCamera / worldToNDC, which take every hit point back to its pixel's centre.
+TEST(RenderJob, ExrCarriesTheCameraAndInfiniteMissDepth)
+{
+  fs::path d = fresh_dir("render_job_exr_camera");
+  const int w = 40, h = 30;
+  std::string size = " --width " + std::to_string(w) + " --height " + std::to_string(h);
+  CliRun ok = run_blobcast_logged("render " + kScene + size + " -o " + (d / "inf.exr").string(),
+                                  test_log(BLOBCAST_TEST_OUTPUT_DIR, "exr_camera_"));
+  ASSERT_EQ(ok.exit_code, 0) << ok.output;
+  CliRun zero = run_blobcast_logged("render " + kScene + size + " --miss-depth 0 -o " + (d / "zero.exr").string(),
+                                    test_log(BLOBCAST_TEST_OUTPUT_DIR, "exr_camera_"));
+  ASSERT_EQ(zero.exit_code, 0) << zero.output;
+  RenderedImage inf = read_exr((d / "inf.exr").string()), z0 = read_exr((d / "zero.exr").string());
+  Scene scene = load_scene(kScene);
+  const Camera& cam = scene.camera;
+  glm::dvec3 f = glm::normalize(cam.look_at - cam.position), r = glm::normalize(glm::cross(f, cam.up)),
+             u = glm::cross(r, f);
+  double ty = std::tan(cam.fov_y * M_PI / 360.0);
+
+  Imf::InputFile file((d / "inf.exr").string().c_str());
+  ASSERT_TRUE(Imf::hasWorldToCamera(file.header()));
+  ASSERT_TRUE(Imf::hasWorldToNDC(file.header()));
+  const Imath::M44f& to_camera = Imf::worldToCamera(file.header());
+  const Imath::M44f& to_ndc = Imf::worldToNDC(file.header());
+  size_t hits = 0, misses = 0;
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i) {
+      const PixelResult& p = inf.pixels[j * w + i];
+      if (p.rgba.w != 1.0f) {
+        ++misses;
+        EXPECT_TRUE(std::isinf(p.normal_depth.w) && p.normal_depth.w > 0) << i << "," << j;
+        EXPECT_EQ(z0.pixels[j * w + i].normal_depth.w, 0.0f);
+        continue;
+      }
+      ++hits;
+      EXPECT_EQ(z0.pixels[j * w + i].normal_depth.w, p.normal_depth.w);
+      // The ray of cl_kernels/ray_math.h's camera: through the pixel's centre.
+      double x = (2 * (i + 0.5) / w - 1) * ty * w / h, y = (1 - 2 * (j + 0.5) / h) * ty;
+      glm::dvec3 point = cam.position + double(p.normal_depth.w) * glm::normalize(f + x * r + y * u);
+      Imath::V3f world(float(point.x), float(point.y), float(point.z)), in_camera, ndc;
+      to_camera.multVecMatrix(world, in_camera);
+      to_ndc.multVecMatrix(world, ndc);
+      EXPECT_NEAR(in_camera.length(), p.normal_depth.w, 1e-4 * p.normal_depth.w) << "the camera at the origin";
+      EXPECT_GT(in_camera.z, 0) << "looking down +z";
+      EXPECT_NEAR(ndc.x, (i + 0.5) / w, 1e-4) << i << "," << j;
+      EXPECT_NEAR(ndc.y, (j + 0.5) / h, 1e-4) << i << "," << j;
+    }
+  EXPECT_GT(hits, 50u);
+  EXPECT_GT(misses, 50u);
+
+  CliRun bad = run_blobcast_logged("render " + kScene + size + " --miss-depth far -o " + (d / "bad.exr").string(),
+                                   test_log(BLOBCAST_TEST_OUTPUT_DIR, "exr_camera_"));
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("--miss-depth"), std::string::npos) << bad.output;
 }
 
 }  // namespace

@@ -48,10 +48,12 @@ const char* kRenderUsage =
     "usage: blobcast render SCENE.json -o OUT.png|OUT.exr [-o ...] [options]\n"
     "       blobcast render --particles FILE [--radius R] [--strength S] -o OUT.png [options]\n"
     "  -o PATH                 output; .png: shaded 8-bit image; .exr: R G B A Z N.X N.Y N.Z\n"
-    "                          iterations status evaluations (float); another extension OpenImageIO\n"
+    "                          iterations status evaluations flags (float; Z = inf on misses, the\n"
+    "                          camera as worldToCamera / worldToNDC); another extension OpenImageIO\n"
     "                          writes (.tif .jpg .hdr ...): the shaded image. Repeat for several.\n"
     "  --stats-json FILE       every figure of the log (device, times, Mrays/s, evaluations per ray,\n"
     "                          hits, fallbacks, unresolved, the camera) as JSON, written atomically\n"
+    "  --miss-depth Z          the EXR's Z where the ray misses (default inf; 0 as before 0.5)\n"
     "  --exr-compression C     none rle zips zip piz pxr24 b44 b44a dwaa dwab (default rle: fast;\n"
     "                          zips / zip / piz: 1/3 smaller, 5x slower; pxr24 dwaa dwab are lossy)\n"
     "  --width N, --height N   image size (overrides camera.width/height)\n"
@@ -153,6 +155,12 @@ int cmd_render(Args& args)
       request.outputs.push_back(args.value(a));
     } else if (a == "--stats-json") {
       stats_json = args.value(a);
+    } else if (a == "--miss-depth") {
+      std::string v = args.value(a);
+      char* end = nullptr;
+      double z = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end || std::isnan(z)) fail("--miss-depth: '", v, "' is not a number (inf, 0, 1e10 ...)");
+      request.image_options.miss_depth = static_cast<float>(z);
     } else if (a == "--exr-compression") {
       request.image_options.exr_compression = parse_exr_compression(args.value(a), a);
     } else if (a == "--width") {

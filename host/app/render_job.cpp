@@ -11,6 +11,7 @@
 #include "judge/reference_compare.h"
 #include "render/ambient_render.h"
 #include "render/sph_volumes.h"
+#include "scene/camera_matrices.h"
 
 namespace bc {
 namespace {
@@ -81,6 +82,19 @@ const char* host_engine_description(RenderEngine engine)
 {
   return engine == RenderEngine::Judge ? "independent judge (C++, double precision, every node, 2 threads)"
                                        : "double render (the render path's algorithm in C++ double, 2 threads)";
+}
+
+ExrCamera exr_camera(const Camera& camera)
+{
+  CameraMatrices m = camera_matrices(camera);
+  ExrCamera out;
+  // glm's column-major array of a column-vector matrix is Imath's row-major row-vector one.
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) {
+      out.world_to_camera[4 * c + r] = static_cast<float>(m.world_to_camera[c][r]);
+      out.world_to_ndc[4 * c + r] = static_cast<float>(m.world_to_ndc[c][r]);
+    }
+  return out;
 }
 
 void apply_settings_patch(const SettingsPatch& p, Scene& s)
@@ -182,9 +196,11 @@ RenderResult run_render_job(RenderSession& session, const RenderRequest& q, std:
     }
   }
   print_stats(log, img.stats, q.repeat);
+  result.image_options = q.image_options;
+  result.image_options.camera = exr_camera(scene.camera);
   auto write_start = std::chrono::steady_clock::now();
   for (const std::string& out : q.outputs) {
-    write_image(out, img, q.image_options);
+    write_image(out, img, result.image_options);
     result.written.push_back(out);
     log_line(log, "blobcast: wrote %s\n", out.c_str());
   }

@@ -94,7 +94,11 @@ struct RenderResult {
   size_t particles_read = 0;   // SceneSource::particles_path
   double read_seconds = 0, sph_seconds = 0, write_seconds = 0, total_seconds = 0;
   std::vector<std::string> written;
+  ImageWriteOptions image_options;  // as the outputs were written: the request's, with the camera
 };
+
+// The camera's matrices as the EXR attributes (scene/camera_matrices.h).
+ExrCamera exr_camera(const Camera& camera);
 
 // The source's scene with the patch applied, validated (once): what a job renders before `sph`
 // volumes are resolved (the viewer's loads and reloads).

@@ -5,6 +5,7 @@
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfStandardAttributes.h>
 #include <OpenEXR/ImfThreading.h>
 
 #include <algorithm>
@@ -63,7 +64,8 @@ const char* exr_compression_name(ExrCompression c) { return entry_of(c).name; }
 
 const char* exr_compression_names() { return "none rle zips zip piz pxr24 b44 b44a dwaa dwab"; }
 
-void write_aov_exr(const std::string& path, const RenderedImage& img, ExrCompression compression)
+void write_aov_exr(const std::string& path, const RenderedImage& img, ExrCompression compression, float miss_depth,
+                   const std::optional<ExrCamera>& camera)
 {
   if (img.width <= 0 || img.height <= 0 || img.pixels.size() != static_cast<size_t>(img.width) * img.height)
     fail(path, ": cannot write a ", img.width, "x", img.height, " image of ", img.pixels.size(), " pixels");
@@ -75,7 +77,7 @@ void write_aov_exr(const std::string& path, const RenderedImage& img, ExrCompres
     bool hit = p.status == BC_STATUS_NEWTON || p.status == BC_STATUS_INTERVAL;
     o[0] = p.rgba.x, o[1] = p.rgba.y, o[2] = p.rgba.z;
     o[3] = hit ? 1.0f : 0.0f;
-    o[4] = hit ? p.normal_depth.w : 0.0f;
+    o[4] = hit ? p.normal_depth.w : miss_depth;
     o[5] = p.normal_depth.x, o[6] = p.normal_depth.y, o[7] = p.normal_depth.z;
     o[8] = static_cast<float>(p.newton_iterations);
     o[9] = static_cast<float>(p.status);
@@ -86,6 +88,14 @@ void write_aov_exr(const std::string& path, const RenderedImage& img, ExrCompres
   try {
     Imf::Header header(img.width, img.height);
     header.compression() = entry_of(compression).imf;
+    if (camera) {
+      auto m44 = [](const std::array<float, 16>& a) {
+        return Imath::M44f(a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], a[9], a[10], a[11], a[12], a[13],
+                           a[14], a[15]);
+      };
+      Imf::addWorldToCamera(header, m44(camera->world_to_camera));
+      Imf::addWorldToNDC(header, m44(camera->world_to_ndc));
+    }
     Imf::FrameBuffer frame;
     const size_t x_stride = sizeof(float) * kExrChannelCount, y_stride = x_stride * img.width;
     for (int c = 0; c < kExrChannelCount; ++c) {

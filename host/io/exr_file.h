@@ -1,5 +1,8 @@
 #pragma once
 // The render's EXR (every AOV as a float channel) through OpenEXR directly, written on all cores.
+#include <array>
+#include <limits>
+#include <optional>
 #include <string>
 
 #include "render/renderer.h"
@@ -21,9 +24,20 @@ const char* exr_compression_name(ExrCompression c);
 // Every name, space-separated (for help texts and messages).
 const char* exr_compression_names();
 
+// The camera as OpenEXR's standard attributes worldToCamera and worldToNDC (scene/camera_matrices.h),
+// each 16 floats in Imath's order (row vectors, p' = p M: the column-vector matrix's column-major array).
+struct ExrCamera {
+  std::array<float, 16> world_to_camera, world_to_ndc;
+};
+
+// Z on a miss: +inf by default, what compositors and OpenEXR's deep-data conventions expect.
+constexpr float kDefaultMissDepth = std::numeric_limits<float>::infinity();
+
 // The channels, in this order: R G B A Z N.X N.Y N.Z iterations status evaluations flags (float).
-// A and Z are 0 on misses. Written to path as it is (callers go through a temporary).
-void write_aov_exr(const std::string& path, const RenderedImage& image, ExrCompression compression);
+// A is 0 and Z is miss_depth on misses. With a camera, its matrices as attributes. Written to path
+// as it is (callers go through a temporary).
+void write_aov_exr(const std::string& path, const RenderedImage& image, ExrCompression compression,
+                   float miss_depth = kDefaultMissDepth, const std::optional<ExrCamera>& camera = {});
 
 // Reads an EXR written by write_aov_exr back into pixel results (tests, comparisons); every
 // channel is looked up by name. Fails naming the file and the missing channel or the cause.

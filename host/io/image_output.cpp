@@ -72,7 +72,7 @@ void write_image(const std::string& path, const RenderedImage& img, const ImageW
       std::vector<uint8_t> bytes = rgba8_of(img);  // the one 8-bit sRGB encoding (cl_kernels/color_encoding.h)
       write_png_rgba8(tmp, img.width, img.height, bytes.data());
     } else if (ext == ".exr") {
-      write_aov_exr(tmp, img, options.exr_compression);
+      write_aov_exr(tmp, img, options.exr_compression, options.miss_depth, options.camera);
     } else {
       write_through_oiio(tmp, img);
     }

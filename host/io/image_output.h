@@ -11,6 +11,8 @@ namespace bc {
 
 struct ImageWriteOptions {
   ExrCompression exr_compression = kDefaultExrCompression;
+  float miss_depth = kDefaultMissDepth;  // the EXR's Z on misses
+  std::optional<ExrCamera> camera;       // the EXR's worldToCamera / worldToNDC (the render job sets it)
 };
 
 // By extension: .png writes the shaded 8-bit sRGB image; .exr writes float channels
