@@ -156,7 +156,7 @@ ParticleSet particles_from(const py::array& points, const py::object& strengths)
 
 Image render_particles(const py::array& points, double radius, const std::string& mode, double threshold,
                        const std::string& kernel, const py::object& strengths, const py::object& camera, int width,
-                       int height, const std::string& method, const std::optional<std::string>& device)
+                       int height, const std::string& method, int samples, const std::optional<std::string>& device)
 {
   if (!(std::isfinite(radius) && radius > 0))
     throw py::value_error("radius: " + std::to_string(radius) + " must be finite and > 0");
@@ -171,6 +171,7 @@ Image render_particles(const py::array& points, double radius, const std::string
   p.mode = parse_mode_name(mode, "mode");
   p.threshold = threshold;
   p.method = parse_method_name(method, "method");
+  q.samples = samples;
   py::gil_scoped_release release;  // the render runs on the device and its threads
   return Image(run_render_job(session_for(device.value_or("")), q, nullptr));
 }
@@ -226,7 +227,7 @@ PYBIND11_MODULE(_blobcast, m)
   m.def("render_particles", &render_particles, py::arg("points"), py::arg("radius"), py::kw_only(),
         py::arg("mode") = "sph", py::arg("threshold") = 0.6, py::arg("kernel") = "cubic",
         py::arg("strengths") = py::none(), py::arg("camera") = py::none(), py::arg("width") = 512,
-        py::arg("height") = 512, py::arg("method") = "newton+interval", py::arg("device") = py::none(),
+        py::arg("height") = 512, py::arg("method") = "newton+interval", py::arg("samples") = 1, py::arg("device") = py::none(),
         "Render an (N, 3) array of particle centres, each a node of `radius`, as `blobcast render --particles`.");
   m.def("render_scene", &render_scene, py::arg("scene"), py::kw_only(), py::arg("device") = py::none(),
         "Render a scene: a path to a scene file, or a dict in the scene format.");

@@ -46,9 +46,9 @@ RenderedImage synthetic_image(int w, int h)
       PixelResult& p = img.pixels[size_t(j) * w + i];
       p = PixelResult{};
       float u = (i + 0.25f) / w, v = (j + 0.5f) / h;
-      p.rgba = {u, v, 0.5f * (u + v), 1.0f};
       p.normal_depth = {u - 0.5f, v - 0.5f, 0.7f, 3.0f + u + 2 * v};
       p.status = (i + j) % 5 == 0 ? BC_STATUS_MISS : ((i + j) % 7 == 0 ? BC_STATUS_INTERVAL : BC_STATUS_NEWTON);
+      p.rgba = {u, v, 0.5f * (u + v), is_hit(p) ? 1.0f : 0.0f};  // the shading's alpha: the coverage
       p.newton_iterations = uint32_t(i % 9);
       p.field_evaluations = uint32_t(i * 3 + j);
       p.flags = uint32_t((i * 7 + j) % 8);  // every combination of BC_FLAG_*

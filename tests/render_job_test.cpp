@@ -1,7 +1,9 @@
 // The one render job (app/render_job.h): sources, the settings patch validated once, one
 // session reused across jobs, the stats every front end reports, and `render --stats-json`.
 #include <filesystem>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <fstream>
 
 #include <OpenEXR/ImfInputFile.h>
@@ -9,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "app/antialiasing.h"
 #include "app/render_job.h"
 #include "cli_runner.h"
 #include "core/error.h"
@@ -195,6 +198,84 @@ TEST(RenderJob, ExrCarriesTheCameraAndInfiniteMissDepth)
                                    test_log(BLOBCAST_TEST_OUTPUT_DIR, "exr_camera_"));
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.output.find("--miss-depth"), std::string::npos) << bad.output;
+}
+
+// resolve_samples on a hand-made 4x2 image of two 2x2 blocks.
+TEST(Antialiasing, BlocksAverageColourAndTakeTheNearestHit)
+{
+  RenderedImage fine;
+  fine.width = 4;
+  fine.height = 2;
+  fine.pixels.resize(8);
+  auto set = [&](int i, int j, uint32_t status, float t, float red) {
+    PixelResult& p = fine.pixels[j * 4 + i];
+    p = PixelResult{};
+    p.status = status;
+    p.rgba = {red, 0, 0, status == BC_STATUS_NEWTON || status == BC_STATUS_INTERVAL ? 1.0f : 0.0f};
+    p.normal_depth = {0, 0, t, t};  // the normal tells which sample was taken
+    p.field_evaluations = 4;
+    p.flags = status == BC_STATUS_INTERVAL ? BC_FLAG_FELL_BACK : 0;
+  };
+  // left block: a miss, hits at t 3 and 2 (interval), another miss
+  set(0, 0, BC_STATUS_MISS, 0, 0.2f);
+  set(1, 0, BC_STATUS_NEWTON, 3, 0.6f);
+  set(0, 1, BC_STATUS_INTERVAL, 2, 1.0f);
+  set(1, 1, BC_STATUS_MISS, 0, 0.2f);
+  // right block: a hit, and an unresolved ray, which the pixel must report
+  set(2, 0, BC_STATUS_NEWTON, 1, 1.0f);
+  set(3, 0, BC_STATUS_UNRESOLVED, 0, 0.0f);
+  set(2, 1, BC_STATUS_NEWTON, 5, 1.0f);
+  set(3, 1, BC_STATUS_MISS, 0, 0.0f);
+  RenderedImage out = resolve_samples(fine, 2);
+  ASSERT_EQ(out.width, 2);
+  ASSERT_EQ(out.height, 1);
+  const PixelResult &a = out.pixels[0], &b = out.pixels[1];
+  EXPECT_FLOAT_EQ(a.rgba.x, 0.5f);
+  EXPECT_FLOAT_EQ(a.rgba.w, 0.5f) << "coverage: 2 of 4 rays hit";
+  EXPECT_EQ(a.status, unsigned(BC_STATUS_INTERVAL));
+  EXPECT_FLOAT_EQ(a.normal_depth.w, 2.0f) << "the nearest hit";
+  EXPECT_EQ(a.flags, unsigned(BC_FLAG_FELL_BACK));
+  EXPECT_EQ(a.field_evaluations, 4u);
+  EXPECT_EQ(b.status, unsigned(BC_STATUS_UNRESOLVED));
+  EXPECT_FLOAT_EQ(b.rgba.w, 0.5f);
+  EXPECT_THROW(resolve_samples(fine, 3), Error);
+  EXPECT_EQ(samples_per_side(16), 4);
+  EXPECT_THROW(samples_per_side(8), Error);
+  EXPECT_THROW(samples_per_side(0), Error);
+  EXPECT_THROW(samples_per_side(81), Error);
+}
+
+// --samples 4 at 32x24 is the 64x48 render resolved: the EXR's A the block's hit fraction, Z its
+// nearest hit; the silhouette gets fractional coverage.
+TEST(Antialiasing, SamplesResolveTheFineRender)
+{
+  RenderSession session;
+  RenderRequest fine_request = small_request(64, 48), aa_request = small_request(32, 24);
+  aa_request.samples = 4;
+  RenderResult fine = run_render_job(session, fine_request, nullptr), aa = run_render_job(session, aa_request, nullptr);
+  ASSERT_EQ(aa.image.width, 32);
+  ASSERT_EQ(aa.image.height, 24);
+  EXPECT_EQ(aa.image.stats.rays, 64u * 48u);
+  EXPECT_EQ(aa.scene.camera.width, 32);
+  size_t partial = 0, full = 0;
+  for (int j = 0; j < 24; ++j)
+    for (int i = 0; i < 32; ++i) {
+      float coverage = 0, nearest = std::numeric_limits<float>::infinity();
+      for (int b = 0; b < 2; ++b)
+        for (int a = 0; a < 2; ++a) {
+          const PixelResult& p = fine.image.pixels[(2 * j + b) * 64 + 2 * i + a];
+          coverage += p.rgba.w / 4;
+          if (is_hit(p)) nearest = std::min(nearest, p.normal_depth.w);
+        }
+      const PixelResult& p = aa.image.pixels[j * 32 + i];
+      ASSERT_FLOAT_EQ(p.rgba.w, coverage) << i << "," << j;
+      if (std::isfinite(nearest)) ASSERT_EQ(p.normal_depth.w, nearest) << i << "," << j;
+      else ASSERT_FALSE(is_hit(p)) << i << "," << j;
+      partial += coverage > 0 && coverage < 1;
+      full += coverage == 1;
+    }
+  EXPECT_GT(partial, 10u) << "the silhouette is anti-aliased";
+  EXPECT_GT(full, 50u);
 }
 
 }  // namespace

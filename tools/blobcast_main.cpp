@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
+#include "app/antialiasing.h"
 #include "app/frame_sequence.h"
 #include "app/render_job.h"
 #include "app/render_sequence.h"
@@ -72,6 +73,9 @@ const char* kRenderUsage =
     "                          root isolation; docs/correctness.md) instead of OpenCL\n"
     "  --double-reference      render with the render path's own algorithm compiled in double (the\n"
     "                          second check: float against double of one algorithm)\n"
+    "  --samples N             anti-aliasing: N rays a pixel (a square: 4, 9, 16 ...) over a regular\n"
+    "                          grid of the pixel; colour averaged, A the fraction that hit, Z / N and\n"
+    "                          status from the nearest hit\n"
     "  --repeat N              render N times and report the fastest (timing)\n"
     "  --binning B             device (default): tile lists built on the device; host: the reference\n"
     "                          binning on the CPU (the same lists)\n"
@@ -222,6 +226,9 @@ int cmd_render(Args& args)
       if (!ok) fail("--color-range: '", v, "': expected LO,HI (two numbers)");
       if (!(hi > lo)) fail("--color-range: HI ", hi, " must be greater than LO ", lo);
       patch.color_range = std::make_pair(lo, hi);
+    } else if (a == "--samples") {
+      request.samples = args.integer(a);
+      samples_per_side(request.samples, "--samples");
     } else if (a == "--repeat") {
       request.repeat = args.integer(a);
       if (request.repeat < 1 || request.repeat > 1000) fail("--repeat: ", request.repeat, " is outside 1..1000");

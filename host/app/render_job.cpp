@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/antialiasing.h"
 #include "core/error.h"
 #include "core/shared_types_host.h"
 #include "io/particle_reader.h"
@@ -152,7 +153,20 @@ RenderResult run_render_job(RenderSession& session, const RenderRequest& q, std:
              c.position.y, c.position.z, c.look_at.x, c.look_at.y, c.look_at.z, c.fov_y);
   }
   apply_settings_patch(q.patch, scene);
+  const int side = samples_per_side(q.samples);
+  const Camera image_camera = scene.camera;
+  if (side > 1) {
+    // s x s sub-pixel rays: the frame at s times the size, resolved into pixels after the render.
+    long long w = 1LL * scene.camera.width * side, h = 1LL * scene.camera.height * side;
+    if (w > kMaxImageSide || h > kMaxImageSide || w * h > kMaxImagePixels)
+      fail(scene.source, ": render.samples: ", q.samples, " samples a pixel at ", scene.camera.width, "x",
+           scene.camera.height, " are ", w, "x", h, " rays, beyond the limit of ", kMaxImageSide, " a side and ",
+           kMaxImagePixels, " in all");
+    scene.camera.width = static_cast<int>(w);
+    scene.camera.height = static_cast<int>(h);
+  }
   validate_scene(scene);
+  result.samples = q.samples;
 
   const bool on_device = q.engine == RenderEngine::Device;
   if (on_device) {
@@ -170,8 +184,10 @@ RenderResult run_render_job(RenderSession& session, const RenderRequest& q, std:
   const RenderParams& p = frame.params;
   result.params = p;
   log_line(log, "blobcast: scene %s: %zu nodes, %s/%s, T = %g, %dx%d, tile %d, method %s\n", scene.source.c_str(),
-           scene.nodes.size(), kernel_name(p.kernel_family), mode_name(p.field_mode), scene.field.threshold, p.width,
-           p.height, p.tile_size, method_name(p.method));
+           scene.nodes.size(), kernel_name(p.kernel_family), mode_name(p.field_mode), scene.field.threshold,
+           image_camera.width, image_camera.height, p.tile_size, method_name(p.method));
+  if (side > 1)
+    log_line(log, "blobcast: %d samples a pixel: %dx%d rays, %dx%d per pixel\n", q.samples, p.width, p.height, side, side);
 
   RenderedImage& img = result.image;
   if (!on_device) {
@@ -196,6 +212,8 @@ RenderResult run_render_job(RenderSession& session, const RenderRequest& q, std:
     }
   }
   print_stats(log, img.stats, q.repeat);
+  if (side > 1) img = resolve_samples(img, side);
+  scene.camera = image_camera;
   result.image_options = q.image_options;
   result.image_options.camera = exr_camera(scene.camera);
   auto write_start = std::chrono::steady_clock::now();
@@ -237,8 +255,8 @@ nlohmann::json render_stats_json(const RenderResult& r)
                 {"mode", mode_name(r.scene.field.mode)},
                 {"rendered_mode", mode_name(p.field_mode)},
                 {"threshold", r.scene.field.threshold},
-                {"width", p.width},
-                {"height", p.height},
+                {"width", r.image.width},
+                {"height", r.image.height},
                 {"tile", p.tile_size},
                 {"method", method_name(p.method)}};
   j["camera"] = camera_json(r.scene.camera);
@@ -254,6 +272,7 @@ nlohmann::json render_stats_json(const RenderResult& r)
                   {"job", r.total_seconds}};
   j["mrays_per_second"] = render_seconds > 0 ? s.rays / render_seconds * 1e-6 : 0.0;
   j["rays"] = s.rays;
+  j["samples"] = r.samples;
   j["evaluations_per_ray"] = s.mean_evaluations;
   j["newton_iterations_per_ray"] = s.mean_iterations;
   j["hits"] = s.hits;

@@ -59,6 +59,7 @@ struct RenderRequest {
   RenderEngine engine = RenderEngine::Device;
   Binning binning = Binning::Device;
   int repeat = 1;  // render this many times and keep the fastest (timing)
+  int samples = 1;  // rays a pixel, s x s (app/antialiasing.h)
 };
 
 // The OpenCL device and the render kernels, made on the first device job and reused by the next.
@@ -84,8 +85,9 @@ class RenderSession {
 
 struct RenderResult {
   Scene scene;  // as rendered: patched, validated, sph volumes resolved
-  RenderParams params;
-  RenderedImage image;
+  RenderParams params;  // of the rays: s times the image's width and height with samples = s x s
+  int samples = 1;
+  RenderedImage image;  // one pixel per pixel (samples resolved)
   std::string device;          // the device's description, or the host renderer's
   std::string build_options;   // the kernel variant (device renders)
   bool build_cached = false;

@@ -76,7 +76,7 @@ void write_aov_exr(const std::string& path, const RenderedImage& img, ExrCompres
     float* o = &floats[k * kExrChannelCount];
     bool hit = p.status == BC_STATUS_NEWTON || p.status == BC_STATUS_INTERVAL;
     o[0] = p.rgba.x, o[1] = p.rgba.y, o[2] = p.rgba.z;
-    o[3] = hit ? 1.0f : 0.0f;
+    o[3] = p.rgba.w;  // coverage: 1 on a hit, 0 on a miss, the fraction of hit rays with --samples
     o[4] = hit ? p.normal_depth.w : miss_depth;
     o[5] = p.normal_depth.x, o[6] = p.normal_depth.y, o[7] = p.normal_depth.z;
     o[8] = static_cast<float>(p.newton_iterations);

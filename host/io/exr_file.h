@@ -34,7 +34,8 @@ struct ExrCamera {
 constexpr float kDefaultMissDepth = std::numeric_limits<float>::infinity();
 
 // The channels, in this order: R G B A Z N.X N.Y N.Z iterations status evaluations flags (float).
-// A is 0 and Z is miss_depth on misses. With a camera, its matrices as attributes. Written to path
+// A is the coverage (the shaded colour's alpha: 1 on hits, 0 on misses, fractional with
+// --samples), Z is miss_depth on misses. With a camera, its matrices as attributes. Written to path
 // as it is (callers go through a temporary).
 void write_aov_exr(const std::string& path, const RenderedImage& image, ExrCompression compression,
                    float miss_depth = kDefaultMissDepth, const std::optional<ExrCamera>& camera = {});

@@ -31,9 +31,9 @@ void write_through_oiio(const std::string& path, const RenderedImage& img)
   std::vector<float> linear(img.pixels.size() * 4);
   for (size_t k = 0; k < img.pixels.size(); ++k) {
     const PixelResult& p = img.pixels[k];
-    bool hit = p.status == BC_STATUS_NEWTON || p.status == BC_STATUS_INTERVAL;
     float* o = &linear[4 * k];
-    o[0] = p.rgba.x, o[1] = p.rgba.y, o[2] = p.rgba.z, o[3] = hit ? 1.0f : 0.0f;
+    // alpha: the coverage (1 on a hit, 0 on a miss; the fraction of rays that hit with --samples)
+    o[0] = p.rgba.x, o[1] = p.rgba.y, o[2] = p.rgba.z, o[3] = p.rgba.w;
   }
   OiioImage image;
   image.width = img.width;

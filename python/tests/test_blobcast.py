@@ -135,6 +135,18 @@ def test_save_png_and_exr(tmp_path):
         img.save(str(tmp_path / "missing" / "a.png"))
 
 
+def test_samples_give_fractional_coverage():
+    one = blobcast.render_particles(cloud(), 0.3, width=40, height=30)
+    aa = blobcast.render_particles(cloud(), 0.3, width=40, height=30, samples=4)
+    assert aa.rgba.shape == (30, 40, 4) and aa.stats["samples"] == 4 and aa.stats["rays"] == 4 * 40 * 30
+    alpha = aa.rgba[:, :, 3]
+    assert np.any((alpha > 0) & (alpha < 1))
+    assert set(np.unique(one.rgba[:, :, 3])) <= {0.0, 1.0}
+    assert np.all(np.isinf(aa.depth[alpha == 0]))
+    with pytest.raises(blobcast.Error, match="square"):
+        blobcast.render_particles(cloud(), 0.3, width=8, height=8, samples=3)
+
+
 def test_scene_dict_renders_like_the_file(source_dir):
     path = os.path.join(source_dir, "data", "default.json")
     with open(path) as f:
