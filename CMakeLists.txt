@@ -193,8 +193,28 @@ set(BLOBCAST_MODULES blobcast_fit_module blobcast_view_module blobcast_bench_mod
 set_target_properties(${BLOBCAST_MODULES} PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 # Building blobcast builds what it loads.
 add_dependencies(blobcast ${BLOBCAST_MODULES})
-install(TARGETS blobcast RUNTIME DESTINATION bin)
-install(TARGETS ${BLOBCAST_MODULES} LIBRARY DESTINATION lib/blobcast)
+# cmake --install BUILD [--prefix P]: the executable (kernels embedded), its modules, the docs.
+include(GNUInstallDirs)
+install(TARGETS blobcast RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS ${BLOBCAST_MODULES} LIBRARY DESTINATION lib/blobcast)  # where core/module_loader.cpp looks: bin/../lib/blobcast
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES data/default.json DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples)
+
+# cpack -G DEB (in BUILD): a .deb of the above; its library dependencies from dpkg-shlibdeps, and
+# an OpenCL implementation recommended (docs/devices.md has one for each vendor).
+set(CPACK_PACKAGE_NAME blobcast)
+set(CPACK_PACKAGE_VENDOR "blobcast")
+set(CPACK_PACKAGE_CONTACT "blobcast maintainers <maintainers@blobcast.invalid>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Ray-cast implicit surfaces of radial kernels (metaballs, SPH fluids) on OpenCL")
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "pocl-opencl-icd | opencl-icd")
+set(CPACK_COMPONENTS_ALL Unspecified)  # not the Python package's files (pip install . installs those)
+include(CPack)
 
 # The Python package (python/, docs/python.md): on when pybind11 is installed (scripts/install-deps.sh).
 # Debian's interpreter by default: its headers, numpy and pytest are what install-deps.sh installs

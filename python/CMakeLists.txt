@@ -13,9 +13,10 @@ add_custom_command(TARGET _blobcast POST_BUILD
   # Image.save of formats besides PNG and EXR loads OpenImageIO's module from the package's folder.
   COMMAND ${CMAKE_COMMAND} -E copy_if_different $<TARGET_FILE:blobcast_oiio_module> ${BLOBCAST_PYTHON_PACKAGE}/)
 add_dependencies(_blobcast blobcast_oiio_module)
-install(TARGETS _blobcast LIBRARY DESTINATION blobcast COMPONENT python)
-install(FILES blobcast/__init__.py DESTINATION blobcast COMPONENT python)
-install(TARGETS blobcast_oiio_module LIBRARY DESTINATION blobcast COMPONENT python)
+# Only pip install . (pyproject.toml: install.components) installs these, into the wheel.
+install(TARGETS _blobcast LIBRARY DESTINATION blobcast COMPONENT python EXCLUDE_FROM_ALL)
+install(FILES blobcast/__init__.py DESTINATION blobcast COMPONENT python EXCLUDE_FROM_ALL)
+install(TARGETS blobcast_oiio_module LIBRARY DESTINATION blobcast COMPONENT python EXCLUDE_FROM_ALL)
 
 # pytest on the built package, in the virtual environment `make` creates (BUILD/python-venv, with
 # Debian's numpy and pytest); without it the test is skipped with a message.

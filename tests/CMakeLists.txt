@@ -111,3 +111,9 @@ if(Python3_Interpreter_FOUND)
   set_tests_properties(bench_peers_quick PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
     ENVIRONMENT "BLOBCAST_DEVICE=Portable Computing Language;BLOBCAST_CACHE_DIR=${CMAKE_BINARY_DIR}/kernel-cache;POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")
 endif()
+
+# The .deb (cpack, CMakeLists.txt's install rules): unpacked, it runs and finds its modules.
+add_test(NAME package_deb COMMAND sh ${CMAKE_SOURCE_DIR}/tests/package_deb_test.sh ${CMAKE_BINARY_DIR}
+                                     ${CMAKE_SOURCE_DIR} ${PROJECT_VERSION})
+set_tests_properties(package_deb PROPERTIES ENVIRONMENT
+  "BLOBCAST_DEVICE=Portable Computing Language;BLOBCAST_CACHE_DIR=${CMAKE_BINARY_DIR}/kernel-cache;POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")
