@@ -96,6 +96,7 @@ add_library(blobcast_core_objects OBJECT
   host/app/frame_sequence.cpp
   host/app/render_sequence.cpp
   host/app/antialiasing.cpp
+  host/app/command_line.cpp
   ${EMBEDDED})
 target_include_directories(blobcast_core_objects PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/cl_kernels ${GLM_INCLUDE_DIR})
 # The one version (project() above): blobcast --version, the Python package (pyproject.toml reads it here).

@@ -74,7 +74,7 @@ case "$mode" in
         ln -sfn "$b" "$links/$pad"
         if ! env "BLOBCAST_DEVICE=Portable Computing Language" BLOBCAST_CACHE_DIR="$links/$pad/kernel-cache" \
           POCL_CACHE_DIR="$links/$pad/pocl-cache" \
-          xvfb-run -a -s '-screen 0 640x480x24' "$b/bin/blobcast" view data/default.json --frames 6 --width 64 \
+          xvfb-run -a -s '-screen 0 640x480x24' "$b/bin/blobcast" view data/default.json --exit-after 6 --width 64 \
           --height 48 --events 'frame 1 key M; frame 2 key T; frame 3 key minus' > "$links/direct.log" 2>&1; then
           ok=0
           cp "$links/direct.log" "/tmp/blobcast-test-repeat-direct-$i-$k.log"

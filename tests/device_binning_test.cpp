@@ -336,7 +336,7 @@ TEST(DeviceBinning, CliDefaultIsDeviceAndHostGivesTheSameImage)
   EXPECT_GT(a.size(), 100u);
   EXPECT_TRUE(a == b) << "the PNGs differ";
   CliRun bad = run_blobcast_logged("render " + scene + " --binning gpu -o " + (dir / "bad.png").string(), dir / "bad.log");
-  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_EQ(bad.exit_code, 2);  // a usage error
   EXPECT_NE(bad.output.find("--binning: unknown binning 'gpu'"), std::string::npos) << bad.output;
 }
 

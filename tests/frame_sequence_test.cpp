@@ -275,11 +275,12 @@ struct BadSequence {
   std::string args;  // after "render --particles @IN -o @OUT" unless it starts with '!'
   std::string env;
   std::vector<std::string> expected;
+  int exit_code = 1;  // 2: a malformed command line (app/command_line.h)
 };
 
 std::vector<BadSequence> bad_sequences()
 {
-  return {
+  std::vector<BadSequence> cases = {
         BadSequence{"Backwards", "--frames 5-3", "", {"--frames: '5-3'", "last frame 3 is before the first frame 5"}},
         BadSequence{"NotARange", "--frames abc", "", {"--frames: 'abc' is not a frame range", "FIRST-LAST:STEP"}},
         BadSequence{"Negative", "--frames -2", "", {"--frames: '-2' is not a frame range"}},
@@ -309,6 +310,11 @@ std::vector<BadSequence> bad_sequences()
                     {"f_0000.png: output folder", "does not exist"}},
         BadSequence{"NoFrameReadable", "--frames 100-101", "",
                     {"no frame could be read to frame the camera", "frame_0100.xyz: cannot open"}}};
+  for (BadSequence& c : cases)
+    for (const char* usage : {"Backwards", "NotARange", "Negative", "ZeroStep", "MissingStep", "TooMany", "NoFramesValue",
+                              "ShardIndex", "ShardForm", "ShardZero", "ShardWords", "ShardWithoutFrames"})
+      if (std::string(c.name) == usage) c.exit_code = 2;
+  return cases;
 }
 
 // One test over all cases (a process each would double the time): each case a SCOPED_TRACE.
@@ -327,7 +333,7 @@ TEST(Sequence, BadValuesFailWithClearMessagesAndNoOutput)
                               {"@DIR", d.string()}})
       for (size_t pos; (pos = args.find(key)) != std::string::npos;) args.replace(pos, key.size(), value);
     CliRun r = run_cli(args, bad.env);
-    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_EQ(r.exit_code, bad.exit_code) << r.output;
     EXPECT_NE(r.output.find("error:"), std::string::npos) << r.output;
     for (const std::string& s : bad.expected)
       EXPECT_NE(r.output.find(s), std::string::npos) << "'" << s << "' not in:\n" << r.output;

@@ -138,7 +138,7 @@ TEST(NodeColor, CliColoursByVelocityAndNamesAFileWithout)
   CliRun range = run_blobcast_logged("render --particles " + with.string() + " --radius 0.5 --color-range 2,1 -o " +
                                          (dir / "range.png").string(),
                                      dir / "range.log");
-  EXPECT_EQ(range.exit_code, 1);
+  EXPECT_EQ(range.exit_code, 2);  // a usage error
   EXPECT_NE(range.output.find("--color-range"), std::string::npos) << range.output;
 }
 

@@ -817,7 +817,7 @@ TEST(ParticleCli, ClearErrors)
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("--radius: missing (" + file + " has no per-particle radius"), std::string::npos) << r.output;
   r = run_blobcast(d, "render " + std::string(BLOBCAST_SOURCE_DIR) + "/data/default.json --radius 1" + out);
-  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_EQ(r.exit_code, 2) << r.output;  // a usage error
   EXPECT_NE(r.output.find("--radius and --strength need --particles"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(d / "p.png"));
   r = run_blobcast(d, "render --help");

@@ -121,7 +121,7 @@ TEST(View, WindowOpensAndShowsTheBlob)
 {
   REQUIRE_XVFB();
   fs::path d = temp_dir("view_opens");
-  CliRun r = run_view(kScene + " --width 64 --height 48 --frames 2 --no-overlay --screenshot " + (d / "shot.png").string());
+  CliRun r = run_view(kScene + " --width 64 --height 48 --exit-after 2 --no-overlay --screenshot " + (d / "shot.png").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("display: "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("view: 2 frames in"), std::string::npos) << r.output;
@@ -141,7 +141,7 @@ TEST(View, PoclUsesThePixelBufferPathAndSaysWhy)
 {
   REQUIRE_XVFB();
   fs::path d = temp_dir("view_path");
-  CliRun r = run_view(kScene + " --width 32 --height 24 --frames 1");
+  CliRun r = run_view(kScene + " --width 32 --height 24 --exit-after 1");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   // PoCL has no cl_khr_gl_sharing: the upload path, with the reason.
   EXPECT_NE(r.output.find("display: pixel-buffer (Portable Computing Language: "), std::string::npos) << r.output;
@@ -156,7 +156,7 @@ TEST(View, ForcedInteropWithoutSharingFallsBackToThePixelBuffer)
   // either the context or the first frame's clCreateFromGLTexture fails, and the window
   // carries on through the pixel buffer with the same image.
   fs::path d = temp_dir("view_forced_interop");
-  CliRun v = run_view(kScene + " --width 64 --height 48 --frames 2 --no-overlay --display gl-interop --screenshot " +
+  CliRun v = run_view(kScene + " --width 64 --height 48 --exit-after 2 --no-overlay --display gl-interop --screenshot " +
                       (d / "window.png").string());
   ASSERT_EQ(v.exit_code, 0) << v.output;
   bool context_refused = v.output.find("display: pixel-buffer (no OpenCL context shared with the GL context") !=
@@ -173,7 +173,7 @@ TEST(View, FramebufferMatchesRenderOfTheSameScene)
 {
   REQUIRE_XVFB();
   fs::path d = temp_dir("view_match");
-  CliRun v = run_view(kScene + " --width 96 --height 72 --frames 2 --no-overlay --screenshot " + (d / "window.png").string());
+  CliRun v = run_view(kScene + " --width 96 --height 72 --exit-after 2 --no-overlay --screenshot " + (d / "window.png").string());
   ASSERT_EQ(v.exit_code, 0) << v.output;
   EXPECT_NE(v.output.find("frame 1: final 96x72 newton+interval"), std::string::npos) << v.output;
   CliRun r = run_plain("render " + kScene + " --width 96 --height 72 -o " + (d / "render.png").string());
@@ -185,8 +185,8 @@ TEST(View, OverlayIsDrawnInTheWindow)
 {
   REQUIRE_XVFB();
   fs::path d = temp_dir("view_overlay");
-  ASSERT_EQ(run_view(kScene + " --width 200 --height 160 --frames 1 --screenshot " + (d / "on.png").string()).exit_code, 0);
-  CliRun off = run_view(kScene + " --width 200 --height 160 --frames 2 --events 'frame 1 key H' --screenshot " +
+  ASSERT_EQ(run_view(kScene + " --width 200 --height 160 --exit-after 1 --screenshot " + (d / "on.png").string()).exit_code, 0);
+  CliRun off = run_view(kScene + " --width 200 --height 160 --exit-after 2 --events 'frame 1 key H' --screenshot " +
                         (d / "off.png").string());
   ASSERT_EQ(off.exit_code, 0) << off.output;
   Rgba8 on_img = read_png(d / "on.png"), off_img = read_png(d / "off.png");
@@ -208,7 +208,7 @@ TEST(View, DragOrbitsTheCameraAndSaveWritesAScene)
 {
   REQUIRE_XVFB();
   fs::path d = temp_dir("view_drag");
-  CliRun v = run_view(kScene + " --width 64 --height 48 --frames 4 --no-overlay --save-dir " + d.string() +
+  CliRun v = run_view(kScene + " --width 64 --height 48 --exit-after 4 --no-overlay --save-dir " + d.string() +
                       " --events 'frame 1 drag left 20 20 50 20; frame 2 key S' --screenshot " +
                       (d / "after.png").string());
   ASSERT_EQ(v.exit_code, 0) << v.output;
@@ -243,7 +243,7 @@ TEST(View, KeysTurnTheQualityDial)
 {
   REQUIRE_XVFB();
   fs::path d = temp_dir("view_keys");
-  CliRun v = run_view(kScene + " --width 64 --height 48 --frames 4 --no-overlay --save-dir " + d.string() +
+  CliRun v = run_view(kScene + " --width 64 --height 48 --exit-after 4 --no-overlay --save-dir " + d.string() +
                       " --events 'frame 1 key M; frame 2 key minus; frame 2 key T; frame 3 key S'");
   ASSERT_EQ(v.exit_code, 0) << v.output;
   EXPECT_NE(v.output.find("settings: interval, scale 1, newton tolerance 0.0001"), std::string::npos) << v.output;
@@ -264,7 +264,7 @@ TEST(View, ReloadOfABrokenFileKeepsTheOldSceneAndRuns)
   fs::path scene = d / "scene.json", go = d / "broken.flag";
   fs::copy_file(kScene, scene);
   fs::path log = test_log(BLOBCAST_TEST_OUTPUT_DIR, "view_");
-  std::string args = "view " + scene.string() + " --width 64 --height 48 --frames 4 --no-overlay --save-dir " +
+  std::string args = "view " + scene.string() + " --width 64 --height 48 --exit-after 4 --no-overlay --save-dir " +
                      d.string() + " --events 'frame 1 wait " + go.string() + "; frame 1 key R; frame 2 key S'";
   fs::remove(log);  // a previous run's log must not pass for this one's
   CliRun result{-1, ""};
@@ -297,7 +297,7 @@ TEST(View, SimulationKeysPauseStepAndReset)
 {
   REQUIRE_XVFB();
   // The blend demo: 1/60 s per step. Paused at frame 1, one step at frame 2, reset at frame 3.
-  CliRun v = run_view("--sim blend --width 64 --height 48 --frames 4 --no-overlay "
+  CliRun v = run_view("--sim blend --width 64 --height 48 --exit-after 4 --no-overlay "
                       "--events 'frame 1 key P; frame 2 key N; frame 3 key backspace'");
   ASSERT_EQ(v.exit_code, 0) << v.output;
   EXPECT_NE(v.output.find("simulation paused"), std::string::npos) << v.output;
@@ -317,8 +317,8 @@ TEST(View, AFailedRenderIsReportedAndFailsAHeadlessRun)
 {
   REQUIRE_XVFB();
   // Every device buffer fails (docs/reliability.md): the window reports it, does not crash,
-  // and a --frames run exits 1 rather than pass a black frame for a good one.
-  CliRun v = run_blobcast_logged("view " + kScene + " --width 32 --height 24 --frames 2",
+  // and a --exit-after run exits 1 rather than pass a black frame for a good one.
+  CliRun v = run_blobcast_logged("view " + kScene + " --width 32 --height 24 --exit-after 2",
                                  test_log(BLOBCAST_TEST_OUTPUT_DIR, "view_"), "BLOBCAST_FAULT_INJECT=alloc " + kXvfb);
   EXPECT_EQ(v.exit_code, 1) << v.output;
   EXPECT_NE(v.output.find("render failed: OpenCL: clCreateBuffer"), std::string::npos) << v.output;
@@ -328,12 +328,12 @@ TEST(View, AFailedRenderIsReportedAndFailsAHeadlessRun)
 TEST(View, WithoutADisplayFailsWithAHint)
 {
   // No X server needed: this is the path of a machine without one.
-  CliRun r = run_plain("view " + kScene + " --frames 1", "env -u DISPLAY -u WAYLAND_DISPLAY");
+  CliRun r = run_plain("view " + kScene + " --exit-after 1", "env -u DISPLAY -u WAYLAND_DISPLAY");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("no display"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("xvfb-run -a"), std::string::npos) << r.output;
   // A display that is named but not there: GLFW cannot start, and says why.
-  r = run_plain("view " + kScene + " --frames 1", "env -u WAYLAND_DISPLAY DISPLAY=:987");
+  r = run_plain("view " + kScene + " --exit-after 1", "env -u WAYLAND_DISPLAY DISPLAY=:987");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("GLFW cannot start"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find(":987"), std::string::npos) << r.output;
@@ -342,19 +342,23 @@ TEST(View, WithoutADisplayFailsWithAHint)
 
 TEST(View, BadOptionsAndScriptsFailBeforeAWindowOpens)
 {
+  // Exit status 2: the command line is wrong; 1: an input is (app/command_line.h).
   struct Case {
     std::string args, message;
+    int exit_code;
   } cases[] = {
-      {"view " + kScene + " --events 'frame 1 key F13'", "unknown key 'F13'"},
-      {"view " + kScene + " --screenshot x.png", "--screenshot needs --frames"},
-      {"view " + kScene + " --frames 0", "--frames: '0' is not an integer in 1.."},
-      {"view " + kScene + " --display fancy", "is not auto, pixel-buffer or gl-interop"},
-      {"view /nonexistent/scene.json --frames 1", "/nonexistent/scene.json"},
-      {"view", "no input given"},
+      {"view " + kScene + " --events 'frame 1 key F13'", "unknown key 'F13'", 1},
+      {"view " + kScene + " --screenshot x.png", "--screenshot needs --exit-after", 2},
+      {"view " + kScene + " --exit-after 0", "--exit-after: 0 is outside 1..", 2},
+      {"view " + kScene + " --exit-after=x", "--exit-after: 'x' is not an integer", 2},
+      {"view " + kScene + " --frames 3", "use --exit-after N", 2},
+      {"view " + kScene + " --display fancy", "is not auto, pixel-buffer or gl-interop", 2},
+      {"view /nonexistent/scene.json --exit-after 1", "/nonexistent/scene.json", 1},
+      {"view", "no input given", 2},
   };
   for (const Case& c : cases) {
     CliRun r = run_plain(c.args, "env -u DISPLAY");
-    EXPECT_EQ(r.exit_code, 1) << c.args << "\n" << r.output;
+    EXPECT_EQ(r.exit_code, c.exit_code) << c.args << "\n" << r.output;
     EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << "\n" << r.output;
   }
 }

@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #include "app/antialiasing.h"
+#include "app/command_line.h"
 #include "app/frame_sequence.h"
 #include "app/render_job.h"
 #include "app/render_sequence.h"
@@ -43,7 +44,9 @@ const char* kUsage =
     "  view SCENE.json | PARTICLES [...]            interactive window (blobcast view --help)\n"
     "  sim tank|blend --steps N --out DIR [...]     SPH tank / three-node blend frames (blobcast sim --help)\n"
     "  help                                         this text\n"
-    "  --version                                    the version\n";
+    "  --version                                    the version\n"
+    "options take --opt VALUE or --opt=VALUE; every command has --help.\n"
+    "exit status: 0 done; 1 the run failed (an input, a file, the device); 2 the command line is wrong.\n";
 
 const char* kRenderUsage =
     "usage: blobcast render SCENE.json -o OUT.png|OUT.exr [-o ...] [options]\n"
@@ -100,48 +103,21 @@ const char* kRenderUsage =
     "  --shard I/N             only the frames whose index in the range is I modulo N (render farms);\n"
     "                          default: from $SLURM_ARRAY_TASK_ID and $SLURM_ARRAY_TASK_COUNT when set\n";
 
-// Walks argv; each option's value is checked for presence and form.
-class Args {
- public:
-  Args(int argc, char** argv, int first) : argv_(argv + first, argv + argc) {}
-  bool done() const { return i_ >= argv_.size(); }
-  std::string next() { return argv_[i_++]; }
-  std::string value(const std::string& opt)
-  {
-    if (done()) fail(opt, ": missing value");
-    return next();
-  }
-  int integer(const std::string& opt)
-  {
-    std::string v = value(opt);
-    char* end = nullptr;
-    long x = std::strtol(v.c_str(), &end, 10);
-    if (v.empty() || *end || x < -2000000000L || x > 2000000000L) fail(opt, ": '", v, "' is not an integer");
-    return static_cast<int>(x);
-  }
-  double number(const std::string& opt)
-  {
-    std::string v = value(opt);
-    char* end = nullptr;
-    double x = std::strtod(v.c_str(), &end);
-    if (v.empty() || *end) fail(opt, ": '", v, "' is not a number");
-    return x;
-  }
+const char* kDevicesUsage =
+    "usage: blobcast devices\n"
+    "  Lists the OpenCL platforms and devices: [index] platform | device | type | version. render,\n"
+    "  view, sim, bench and fit take --device NAME|INDEX (a substring of the name, or the index).\n";
 
- private:
-  std::vector<std::string> argv_;
-  size_t i_ = 0;
-};
-
-int cmd_devices()
+int cmd_devices(const std::vector<std::string>& args)
 {
+  if (!OptionTable("devices", kDevicesUsage).parse(args)) return 0;
   for (const DeviceInfo& d : list_devices())
     std::printf("[%d] %s | %s | %s | %s\n", d.index, d.platform.c_str(), d.name.c_str(), d.type.c_str(),
                 d.version.c_str());
   return 0;
 }
 
-int cmd_render(Args& args)
+int cmd_render(const std::vector<std::string>& args)
 {
   RenderRequest request;
   SettingsPatch& patch = request.patch;
@@ -150,110 +126,77 @@ int cmd_render(Args& args)
   bool force = false;
   std::optional<FrameRange> frames;
   std::optional<Shard> shard;
-  while (!args.done()) {
-    std::string a = args.next();
-    if (a == "--help" || a == "-h") {
-      std::fputs(kRenderUsage, stdout);
-      return 0;
-    } else if (a == "-o" || a == "--output") {
-      request.outputs.push_back(args.value(a));
-    } else if (a == "--stats-json") {
-      stats_json = args.value(a);
-    } else if (a == "--miss-depth") {
-      std::string v = args.value(a);
-      char* end = nullptr;
-      double z = std::strtod(v.c_str(), &end);
-      if (v.empty() || *end || std::isnan(z)) fail("--miss-depth: '", v, "' is not a number (inf, 0, 1e10 ...)");
-      request.image_options.miss_depth = static_cast<float>(z);
-    } else if (a == "--exr-compression") {
-      request.image_options.exr_compression = parse_exr_compression(args.value(a), a);
-    } else if (a == "--width") {
-      patch.width = args.integer(a);
-    } else if (a == "--height") {
-      patch.height = args.integer(a);
-    } else if (a == "--method") {
-      patch.method = parse_method_name(args.value(a), "--method");
-    } else if (a == "--kernel") {
-      patch.kernel = parse_kernel_name(args.value(a), "--kernel");
-    } else if (a == "--mode") {
-      patch.mode = parse_mode_name(args.value(a), "--mode");
-    } else if (a == "--threshold") {
-      patch.threshold = args.number(a);
-    } else if (a == "--tile") {
-      patch.tile_size = args.integer(a);
-    } else if (a == "--newton-tolerance") {
-      patch.newton_tolerance = args.number(a);
-    } else if (a == "--max-iterations") {
-      patch.max_newton_iterations = args.integer(a);
-    } else if (a == "--interval-budget") {
-      patch.interval_budget = args.integer(a);
-    } else if (a == "--k-largest") {
-      patch.k_largest = args.integer(a);
-    } else if (a == "--ambient-resolution") {
-      patch.ambient_resolution = args.integer(a);
-    } else if (a == "--particles") {
-      source.particles_path = args.value(a);
-    } else if (a == "--radius") {
-      source.radius = args.number(a);
-    } else if (a == "--strength") {
-      source.strength = args.number(a);
-    } else if (a == "--device") {
-      device = args.value(a);
-    } else if (a == "--reference") {
-      request.engine = RenderEngine::Judge;
-    } else if (a == "--double-reference") {
-      request.engine = RenderEngine::DoubleReference;
-    } else if (a == "--frames") {
-      frames = parse_frame_range(args.value(a), a);
-    } else if (a == "--shard") {
-      shard = parse_shard(args.value(a), a);
-    } else if (a == "--force") {
-      force = true;
-    } else if (a == "--binning") {
-      request.binning = parse_binning_name(args.value(a), a);
-    } else if (a == "--color-by") {
-      std::string v = args.value(a);
-      if (v != "velocity") fail("--color-by: '", v, "' is not a colouring (expected velocity)");
-      patch.color_by = v;
-    } else if (a == "--color-range") {
-      std::string v = args.value(a);
-      size_t comma = v.find(',');
-      char* end = nullptr;
-      double lo = comma == std::string::npos ? 0 : std::strtod(v.c_str(), &end);
-      bool ok = comma != std::string::npos && end == v.c_str() + comma;
-      double hi = ok ? std::strtod(v.c_str() + comma + 1, &end) : 0;
-      ok = ok && comma + 1 < v.size() && *end == '\0' && std::isfinite(lo) && std::isfinite(hi);
-      if (!ok) fail("--color-range: '", v, "': expected LO,HI (two numbers)");
-      if (!(hi > lo)) fail("--color-range: HI ", hi, " must be greater than LO ", lo);
-      patch.color_range = std::make_pair(lo, hi);
-    } else if (a == "--samples") {
-      request.samples = args.integer(a);
-      samples_per_side(request.samples, "--samples");
-    } else if (a == "--repeat") {
-      request.repeat = args.integer(a);
-      if (request.repeat < 1 || request.repeat > 1000) fail("--repeat: ", request.repeat, " is outside 1..1000");
-    } else if (!a.empty() && a[0] == '-') {
-      fail("render: unknown option '", a, "' (see blobcast render --help)");
-    } else if (source.scene_path.empty()) {
-      source.scene_path = a;
-    } else {
-      fail("render: more than one scene given ('", source.scene_path, "' and '", a, "')");
-    }
-  }
+  OptionTable t("render", kRenderUsage);
+  t.value("-o|--output", [&](const std::string& v) { request.outputs.push_back(v); })
+      .text("--stats-json", stats_json)
+      .value("--miss-depth", [&](const std::string& v) {
+        request.image_options.miss_depth = static_cast<float>(parse_number("--miss-depth", v));
+      })
+      .value("--exr-compression", [&](const std::string& v) {
+        request.image_options.exr_compression = as_usage([&] { return parse_exr_compression(v, "--exr-compression"); });
+      })
+      .integer("--width", patch.width, -2000000000L, 2000000000L)
+      .integer("--height", patch.height, -2000000000L, 2000000000L)
+      .value("--method", [&](const std::string& v) { patch.method = as_usage([&] { return parse_method_name(v, "--method"); }); })
+      .value("--kernel", [&](const std::string& v) { patch.kernel = as_usage([&] { return parse_kernel_name(v, "--kernel"); }); })
+      .value("--mode", [&](const std::string& v) { patch.mode = as_usage([&] { return parse_mode_name(v, "--mode"); }); })
+      .number("--threshold", patch.threshold)
+      .integer("--tile", patch.tile_size, -2000000000L, 2000000000L)
+      .number("--newton-tolerance", patch.newton_tolerance)
+      .integer("--max-iterations", patch.max_newton_iterations, -2000000000L, 2000000000L)
+      .integer("--interval-budget", patch.interval_budget, -2000000000L, 2000000000L)
+      .integer("--k-largest", patch.k_largest, -2000000000L, 2000000000L)
+      .integer("--ambient-resolution", patch.ambient_resolution, -2000000000L, 2000000000L)
+      .text("--particles", source.particles_path)
+      .number("--radius", source.radius)
+      .number("--strength", source.strength)
+      .text("--device", device)
+      .flag("--reference", [&] { request.engine = RenderEngine::Judge; })
+      .flag("--double-reference", [&] { request.engine = RenderEngine::DoubleReference; })
+      .value("--frames", [&](const std::string& v) { frames = as_usage([&] { return parse_frame_range(v, "--frames"); }); })
+      .value("--shard", [&](const std::string& v) { shard = as_usage([&] { return parse_shard(v, "--shard"); }); })
+      .flag("--force", [&] { force = true; })
+      .value("--binning", [&](const std::string& v) { request.binning = as_usage([&] { return parse_binning_name(v, "--binning"); }); })
+      .value("--color-by", [&](const std::string& v) {
+        if (v != "velocity") usage_fail("--color-by: '", v, "' is not a colouring (expected velocity)");
+        patch.color_by = v;
+      })
+      .value("--color-range", [&](const std::string& v) {
+        size_t comma = v.find(',');
+        char* end = nullptr;
+        double lo = comma == std::string::npos ? 0 : std::strtod(v.c_str(), &end);
+        bool ok = comma != std::string::npos && end == v.c_str() + comma;
+        double hi = ok ? std::strtod(v.c_str() + comma + 1, &end) : 0;
+        ok = ok && comma + 1 < v.size() && *end == '\0' && std::isfinite(lo) && std::isfinite(hi);
+        if (!ok) usage_fail("--color-range: '", v, "': expected LO,HI (two numbers)");
+        if (!(hi > lo)) usage_fail("--color-range: HI ", hi, " must be greater than LO ", lo);
+        patch.color_range = std::make_pair(lo, hi);
+      })
+      .value("--samples", [&](const std::string& v) {
+        request.samples = static_cast<int>(parse_integer("--samples", v, 1, kMaxSamples));
+        as_usage([&] { return samples_per_side(request.samples, "--samples"); });
+      })
+      .integer("--repeat", request.repeat, 1, 1000)
+      .positional([&](const std::string& a) {
+        if (!source.scene_path.empty())
+          usage_fail("render: more than one scene given ('", source.scene_path, "' and '", a, "')");
+        source.scene_path = a;
+      });
+  if (!t.parse(args)) return 0;
   if (!source.scene_path.empty() && !source.particles_path.empty())
-    fail("render: give a scene or --particles, not both (a scene file loads particles with \"nodes_file\")");
+    usage_fail("render: give a scene or --particles, not both (a scene file loads particles with \"nodes_file\")");
   if (source.particles_path.empty() && (source.radius || source.strength))
-    fail("render: --radius and --strength need --particles (in a scene file: nodes_file.radius and .strength)");
+    usage_fail("render: --radius and --strength need --particles (in a scene file: nodes_file.radius and .strength)");
   if (source.scene_path.empty() && source.particles_path.empty())
-    fail("render: no scene given: give SCENE.json or --particles FILE (see blobcast render --help)");
-  if (request.outputs.empty()) fail("render: no output given: add -o OUT.png or -o OUT.exr");
+    usage_fail("render: no scene given: give SCENE.json or --particles FILE (see blobcast render --help)");
+  if (request.outputs.empty()) usage_fail("render: no output given: add -o OUT.png or -o OUT.exr");
   RenderSession session(device);
   if (frames) {
-    if (!stats_json.empty()) fail("render: --stats-json is for a single render, not --frames");
+    if (!stats_json.empty()) usage_fail("render: --stats-json is for a single render, not --frames");
     return render_sequence(session, {request, *frames, shard, force}) ? 1 : 0;
   }
-  if (shard) fail("render: --shard needs --frames (a sequence to divide)");
-  if (force) fail("render: --force needs --frames (a single render always writes its outputs)");
+  if (shard) usage_fail("render: --shard needs --frames (a sequence to divide)");
+  if (force) usage_fail("render: --force needs --frames (a single render always writes its outputs)");
   if (has_frame_pattern(source.particles_path) && !std::filesystem::exists(source.particles_path))
     fail("--particles: '", source.particles_path,
          "' has a frame number pattern: give --frames FIRST-LAST to render a sequence");
@@ -285,9 +228,9 @@ int main(int argc, char** argv)
       return 2;
     }
     std::string cmd = argv[1];
-    Args args(argc, argv, 2);
+    std::vector<std::string> args(argv + 2, argv + argc);
     if (cmd == "render") return cmd_render(args);
-    if (cmd == "devices") return cmd_devices();
+    if (cmd == "devices") return cmd_devices(args);
     if (cmd == "bench") return run_module_command("blobcast-bench.so", argc, argv);
     if (cmd == "fit") return run_module_command("blobcast-fit.so", argc, argv);
     if (cmd == "view") return run_module_command("blobcast-view.so", argc, argv);
@@ -304,6 +247,6 @@ int main(int argc, char** argv)
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "blobcast: error: %s\n", e.what());
-    return 1;
+    return exit_status_of(e);  // 2: the command line is wrong; 1: the run failed
   }
 }

@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/command_line.h"
 #include "cl/cl_runtime.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
@@ -45,52 +46,29 @@ const char* kSimUsage =
 
 struct SimRequest {
   std::string what, out, preset = "small", device;
-  std::optional<long> steps, every;
+  std::optional<int> steps, every;
 };
 
-long whole_number(const std::string& opt, const std::string& v, long lo, long hi)
+// The command line; false when --help printed the usage.
+bool parse(const std::vector<std::string>& args, SimRequest& q)
 {
-  char* end = nullptr;
-  errno = 0;
-  long x = std::strtol(v.c_str(), &end, 10);
-  if (v.empty() || *end || errno) fail(opt, ": '", v, "' is not a whole number");
-  if (x < lo || x > hi) fail(opt, ": ", x, " is outside ", lo, "..", hi);
-  return x;
-}
-
-SimRequest parse(const std::vector<std::string>& args)
-{
-  SimRequest q;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) fail(a, ": missing value");
-      return args[++i];
-    };
-    if (a == "--steps") {
-      q.steps = whole_number(a, value(), 1, 10'000'000);
-    } else if (a == "--every") {
-      q.every = whole_number(a, value(), 1, 10'000'000);
-    } else if (a == "--out" || a == "-o") {
-      q.out = value();
-    } else if (a == "--preset") {
-      q.preset = value();
-    } else if (a == "--device") {
-      q.device = value();
-    } else if (!a.empty() && a[0] == '-') {
-      fail("sim: unknown option '", a, "' (see blobcast sim --help)");
-    } else if (q.what.empty()) {
-      q.what = a;
-    } else {
-      fail("sim: more than one simulation given ('", q.what, "' and '", a, "')");
-    }
-  }
-  if (q.what.empty()) fail("sim: no simulation given: tank or blend (see blobcast sim --help)");
-  if (q.what != "tank" && q.what != "blend") fail("sim: unknown simulation '", q.what, "' (use tank or blend)");
-  if (!q.steps) fail("sim: --steps N missing");
-  if (q.out.empty()) fail("sim: --out DIR missing");
-  if (q.what == "blend" && q.preset != "small") fail("--preset: applies to sim tank only");
-  return q;
+  OptionTable t("sim", kSimUsage);
+  t.integer("--steps", q.steps, 1, 10'000'000)
+      .integer("--every", q.every, 1, 10'000'000)
+      .text("--out|-o", q.out)
+      .text("--preset", q.preset)
+      .text("--device", q.device)
+      .positional([&](const std::string& a) {
+        if (!q.what.empty()) usage_fail("sim: more than one simulation given ('", q.what, "' and '", a, "')");
+        q.what = a;
+      });
+  if (!t.parse(args)) return false;
+  if (q.what.empty()) usage_fail("sim: no simulation given: tank or blend (see blobcast sim --help)");
+  if (q.what != "tank" && q.what != "blend") usage_fail("sim: unknown simulation '", q.what, "' (use tank or blend)");
+  if (!q.steps) usage_fail("sim: --steps N missing");
+  if (q.out.empty()) usage_fail("sim: --out DIR missing");
+  if (q.what == "blend" && q.preset != "small") usage_fail("--preset: applies to sim tank only");
+  return true;
 }
 
 // The output folder, created when missing.
@@ -135,12 +113,8 @@ struct Driver {
 
 int run_sim_command(const std::vector<std::string>& args)
 {
-  for (const std::string& a : args)
-    if (a == "--help" || a == "-h") {
-      std::fputs(kSimUsage, stdout);
-      return 0;
-    }
-  SimRequest q = parse(args);
+  SimRequest q;
+  if (!parse(args, q)) return 0;
   std::optional<TankConfig> tank_config;
   BlendConfig blend_config;
   if (q.what == "tank") {

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "app/command_line.h"
 #include "app/render_job.h"
 #include "core/error.h"
 #include "render/frame_setup.h"
@@ -29,8 +30,8 @@ const char* kViewUsage =
     "                          cl_khr_gl_sharing, else the pixel-buffer upload; pixel-buffer: always the\n"
     "                          upload; gl-interop: try the shared context even where the extension is\n"
     "                          not listed (falls back, saying why)\n"
-    "  --frames N              render N frames, then exit (headless runs: xvfb-run -a blobcast view ...)\n"
-    "  --screenshot OUT.png    with --frames: save the last frame's framebuffer\n"
+    "  --exit-after N          render N frames, then exit (headless runs: xvfb-run -a blobcast view ...)\n"
+    "  --screenshot OUT.png    with --exit-after: save the last frame's framebuffer\n"
     "  --events FILE|TEXT      scripted input, lines like 'frame 3 drag left 100 100 160 100',\n"
     "                          'frame 5 key M', 'frame 6 scroll -2', 'frame 7 wait PATH' (';' separates)\n"
     "  --save-dir DIR          where S saves view_NNNN.png and view_NNNN.json (default .)\n"
@@ -43,34 +44,6 @@ const char* kViewUsage =
     "keys: M / shift+M method, - / = resolution scale, T / shift+T Newton tolerance x10 / /10,\n"
     "      K / shift+K render.k_largest, F preview while moving on/off, H overlay, R reload the scene\n"
     "      and kernels, S save a screenshot and the camera as a scene, Q or Esc quit.\n";
-
-struct Parser {
-  const std::vector<std::string>& a;
-  size_t i = 0;
-  bool done() const { return i >= a.size(); }
-  const std::string& next() { return a[i++]; }
-  const std::string& value(const std::string& opt)
-  {
-    if (done()) fail("view: ", opt, ": missing value");
-    return next();
-  }
-  double number(const std::string& opt)
-  {
-    const std::string& v = value(opt);
-    char* end = nullptr;
-    double x = std::strtod(v.c_str(), &end);
-    if (v.empty() || *end) fail("view: ", opt, ": '", v, "' is not a number");
-    return x;
-  }
-  int integer(const std::string& opt, int lo, int hi)
-  {
-    const std::string& v = value(opt);
-    char* end = nullptr;
-    long x = std::strtol(v.c_str(), &end, 10);
-    if (v.empty() || *end || x < lo || x > hi) fail("view: ", opt, ": '", v, "' is not an integer in ", lo, "..", hi);
-    return static_cast<int>(x);
-  }
-};
 
 bool is_scene_file(const std::string& path)
 {
@@ -88,72 +61,53 @@ int run_view_command(const std::vector<std::string>& args)
   std::optional<double> radius, strength, newton_tolerance;
   std::optional<int> method;
   std::string events_arg, sim_name, preset;
-  Parser p{args};
-  while (!p.done()) {
-    std::string a = p.next();
-    if (a == "--help" || a == "-h") {
-      std::fputs(kViewUsage, stdout);
-      return 0;
-    } else if (a == "--width") {
-      opt.width = p.integer(a, 1, kMaxImageSide);
-    } else if (a == "--height") {
-      opt.height = p.integer(a, 1, kMaxImageSide);
-    } else if (a == "--method") {
-      method = parse_method_name(p.value(a), "--method");
-    } else if (a == "--newton-tolerance") {
-      newton_tolerance = p.number(a);
-      if (!(*newton_tolerance > 0) || *newton_tolerance > 1) fail("view: --newton-tolerance must be in (0, 1]");
-    } else if (a == "--binning") {
-      opt.binning = parse_binning_name(p.value(a), a);
-    } else if (a == "--device") {
-      opt.device = p.value(a);
-    } else if (a == "--display") {
-      opt.display = p.value(a);
-      if (opt.display != "auto" && opt.display != "pixel-buffer" && opt.display != "gl-interop")
-        fail("view: --display: '", opt.display, "' is not auto, pixel-buffer or gl-interop");
-    } else if (a == "--frames") {
-      opt.frames = p.integer(a, 1, 1000000);
-    } else if (a == "--screenshot") {
-      opt.screenshot = p.value(a);
-    } else if (a == "--events") {
-      events_arg = p.value(a);
-    } else if (a == "--save-dir") {
-      opt.save_dir = p.value(a);
-    } else if (a == "--no-overlay") {
-      opt.overlay = false;
-    } else if (a == "--continuous") {
-      opt.continuous = true;
-    } else if (a == "--sim") {
-      sim_name = p.value(a);
-    } else if (a == "--preset") {
-      preset = p.value(a);
-    } else if (a == "--particles") {
-      particles_path = p.value(a);
-    } else if (a == "--radius") {
-      radius = p.number(a);
-    } else if (a == "--strength") {
-      strength = p.number(a);
-    } else if (!a.empty() && a[0] == '-') {
-      fail("view: unknown option '", a, "' (see blobcast view --help)");
-    } else if (input.empty()) {
-      input = a;
-    } else {
-      fail("view: more than one input given ('", input, "' and '", a, "')");
-    }
-  }
+  OptionTable t("view", kViewUsage);
+  t.integer("--width", opt.width, 1, kMaxImageSide)
+      .integer("--height", opt.height, 1, kMaxImageSide)
+      .value("--method", [&](const std::string& v) { method = as_usage([&] { return parse_method_name(v, "--method"); }); })
+      .value("--newton-tolerance", [&](const std::string& v) {
+        newton_tolerance = parse_number("--newton-tolerance", v);
+        if (!(*newton_tolerance > 0) || *newton_tolerance > 1) usage_fail("view: --newton-tolerance must be in (0, 1]");
+      })
+      .value("--binning", [&](const std::string& v) { opt.binning = as_usage([&] { return parse_binning_name(v, "--binning"); }); })
+      .text("--device", opt.device)
+      .value("--display", [&](const std::string& v) {
+        if (v != "auto" && v != "pixel-buffer" && v != "gl-interop")
+          usage_fail("view: --display: '", v, "' is not auto, pixel-buffer or gl-interop");
+        opt.display = v;
+      })
+      .integer("--exit-after", opt.frames, 1, 1000000)
+      .value("--frames", [](const std::string&) {
+        usage_fail("view: --frames is render's frame range; to stop after N frames, use --exit-after N");
+      })
+      .text("--screenshot", opt.screenshot)
+      .text("--events", events_arg)
+      .text("--save-dir", opt.save_dir)
+      .flag("--no-overlay", [&] { opt.overlay = false; })
+      .flag("--continuous", [&] { opt.continuous = true; })
+      .text("--sim", sim_name)
+      .text("--preset", preset)
+      .text("--particles", particles_path)
+      .number("--radius", radius)
+      .number("--strength", strength)
+      .positional([&](const std::string& a) {
+        if (!input.empty()) usage_fail("view: more than one input given ('", input, "' and '", a, "')");
+        input = a;
+      });
+  if (!t.parse(args)) return 0;
   if (!sim_name.empty() && (!input.empty() || !particles_path.empty()))
-    fail("view: --sim renders the simulation's own particles: give no scene or particle file with it");
-  if (sim_name.empty() && !preset.empty()) fail("view: --preset needs --sim tank");
-  if (!input.empty() && !particles_path.empty()) fail("view: give a scene or --particles, not both");
+    usage_fail("view: --sim renders the simulation's own particles: give no scene or particle file with it");
+  if (sim_name.empty() && !preset.empty()) usage_fail("view: --preset needs --sim tank");
+  if (!input.empty() && !particles_path.empty()) usage_fail("view: give a scene or --particles, not both");
   if (!input.empty() && !is_scene_file(input)) std::swap(input, particles_path);
   if (input.empty() && particles_path.empty() && sim_name.empty())
-    fail("view: no input given: give SCENE.json or a particle file (see blobcast view --help)");
+    usage_fail("view: no input given: give SCENE.json or a particle file (see blobcast view --help)");
   if (particles_path.empty() && (radius || strength))
-    fail("view: --radius and --strength are for particle files (in a scene file: nodes_file.radius and .strength)");
+    usage_fail("view: --radius and --strength are for particle files (in a scene file: nodes_file.radius and .strength)");
   if (!opt.screenshot.empty()) {
-    if (!opt.frames) fail("view: --screenshot needs --frames N (the frame to capture)");
+    if (!opt.frames) usage_fail("view: --screenshot needs --exit-after N (the frame to capture)");
     std::string ext = std::filesystem::path(opt.screenshot).extension().string();
-    if (ext != ".png" && ext != ".PNG") fail("view: --screenshot ", opt.screenshot, ": the screenshot is a .png");
+    if (ext != ".png" && ext != ".PNG") usage_fail("view: --screenshot ", opt.screenshot, ": the screenshot is a .png");
   }
   if (!std::filesystem::is_directory(opt.save_dir)) fail("view: --save-dir ", opt.save_dir, ": not a folder");
 
