@@ -161,7 +161,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadRun{"TwinsWithoutOut", "bench twins --dense 10", "", {"give --out PREFIX"}},
         BadRun{"BadMethod", "render " + kScene + " --method bisect -o @OUT", "", {"--method", "unknown method"}},
         BadRun{"NotANumber", "render " + kScene + " --tile x -o @OUT", "", {"--tile", "not an integer"}},
-        BadRun{"NoSuchDevice", "render " + kScene + " --device 99 -o @OUT", "", {"--device 99", "no such device"}},
+        BadRun{"NoSuchDevice", "render " + kScene + " --device 99 -o @OUT", "", {"device selector '99'", "no such device", "on the command line: device selector: --device"}},
         // No OpenCL platform at all: the ICD loader finds no vendor files.
         BadRun{"NoPlatform", "render " + kScene + " -o @OUT", "OCL_ICD_VENDORS=@DIR", {"no OpenCL platform", "pocl-opencl-icd"}},
         // A kernel that does not compile: the full build log is reported.

@@ -165,7 +165,7 @@ INSTANTIATE_TEST_SUITE_P(
         // 64 tiles x 64 nodes x 4 bytes of tile lists on a device that allows 8 kB per buffer.
         Fault{"TileListsExceedMaxAlloc", "@DIR/covering.json", "BLOBCAST_FAULT_INJECT=max-alloc=8192",
               {"OpenCL: tile node lists: 16384 bytes exceed the device's CL_DEVICE_MAX_MEM_ALLOC_SIZE of 8192 bytes",
-               "use a larger tile (render.tile in the scene, or --tile)"}},
+               "use a larger tile (render.tile)", "render.tile: --tile)"}},
         // Each buffer fits, but not all of them: CL_DEVICE_GLOBAL_MEM_SIZE.
         Fault{"FrameExceedsGlobalMemory", "@DIR/covering.json", "BLOBCAST_FAULT_INJECT=global-mem=12000",
               {"OpenCL: tile node lists: this frame's buffers need", "CL_DEVICE_GLOBAL_MEM_SIZE of 12000 bytes",

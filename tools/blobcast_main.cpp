@@ -210,6 +210,26 @@ int cmd_render(const std::vector<std::string>& args)
   return 0;
 }
 
+// The library's messages name settings (camera.width, render.tile); on the command line they
+// are flags. Only the CLI knows the map: the flags of the settings a message names.
+std::string flag_hint(const std::string& message)
+{
+  static const std::pair<const char*, const char*> kSettingFlags[] = {
+      {"camera.width", "--width"},           {"camera.height", "--height"},
+      {"render.tile", "--tile"},             {"render.method", "--method"},
+      {"render.newton_tolerance", "--newton-tolerance"}, {"render.max_iterations", "--max-iterations"},
+      {"render.interval_budget", "--interval-budget"},   {"render.k_largest", "--k-largest"},
+      {"render.ambient_resolution", "--ambient-resolution"}, {"render.samples", "--samples"},
+      {"field.kernel", "--kernel"},          {"field.mode", "--mode"},
+      {"field.threshold", "--threshold"},    {"material.color_by", "--color-by"},
+      {"material.color_range", "--color-range"}, {"device selector", "--device"}};
+  std::string hint;
+  for (const auto& [setting, flag] : kSettingFlags)
+    if (message.find(setting) != std::string::npos && hint.find(flag) == std::string::npos)
+      hint += std::string(hint.empty() ? "" : ", ") + setting + ": " + flag;
+  return hint.empty() ? "" : " (on the command line: " + hint + ")";
+}
+
 // fit (Ceres), view (GLFW + OpenGL) and bench (OpenImageIO) live in modules loaded on demand
 // (core/module_loader.h): the other commands never load their libraries.
 int run_module_command(const char* module_file, int argc, char** argv)
@@ -246,7 +266,7 @@ int main(int argc, char** argv)
     std::fprintf(stderr, "blobcast: unknown command '%s'\n%s", cmd.c_str(), kUsage);
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "blobcast: error: %s\n", e.what());
+    std::fprintf(stderr, "blobcast: error: %s%s\n", e.what(), flag_hint(e.what()).c_str());
     return exit_status_of(e);  // 2: the command line is wrong; 1: the run failed
   }
 }

@@ -221,13 +221,13 @@ DeviceInfo select_device(const std::string& selector_in)
     if (!pick) pick = &devices.front();
   } else if (selector.find_first_not_of("0123456789") == std::string::npos) {
     size_t i = std::stoul(selector);
-    if (i >= devices.size()) fail("--device ", selector, ": no such device index (", devices.size(), " devices; see `blobcast devices`)");
+    if (i >= devices.size()) fail("device selector '", selector, "': no such device index (", devices.size(), " devices; see `blobcast devices`)");
     pick = &devices[i];
   } else {
     for (const auto& d : devices)
       if (!pick && (d.name.find(selector) != std::string::npos || d.platform.find(selector) != std::string::npos))
         pick = &d;
-    if (!pick) fail("--device ", selector, ": no device or platform name contains it (see `blobcast devices`)");
+    if (!pick) fail("device selector '", selector, "': no device or platform name contains it (see `blobcast devices`)");
   }
   return *pick;
 }

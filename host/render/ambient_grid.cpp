@@ -10,7 +10,7 @@
 namespace bc {
 namespace {
 
-const char* kShrink = "lower render.ambient_resolution (or --ambient-resolution)";
+const char* kShrink = "lower render.ambient_resolution";
 
 size_t round_up(size_t n, size_t m) { return (n + m - 1) / m * m; }
 

@@ -45,7 +45,7 @@ RenderedImage render_on_ambient_grid(ClRuntime& rt, const FrameSetup& fs, const 
   if (err != CL_SUCCESS) {
     clReleaseKernel(kernel);
     fail("OpenCL: clCreateBuffer for pixel results (", pixels * sizeof(PixelResult), " bytes) failed with ",
-         cl_error_name(err), "; render a smaller image (--width/--height)");
+         cl_error_name(err), "; render a smaller image (camera.width, camera.height)");
   }
   cl_mem args[] = {grid.params(),     grid.info_buffer(), grid.nodes(), grid.cell_offset(),
                    grid.cell_nodes(), grid.cell_slot(),   grid.corners(), out};

@@ -34,7 +34,7 @@ void exclusive_scan(ClRuntime& rt, cl_program program, cl_mem in, bool in_uint, 
   ClKernel scan = make_kernel(program, in_uint ? "scan_blocks_uint" : "scan_blocks_ulong");
   size_t block = scan_block(rt, scan.h);
   uint32_t blocks = static_cast<uint32_t>((n + block - 1) / block);
-  const char* setting = "use a larger tile (render.tile in the scene, or --tile) or a smaller image (--width/--height)";
+  const char* setting = "use a larger tile (render.tile) or a smaller image (camera.width, camera.height)";
   ClBuffer block_sum;
   make_buffer(rt, block_sum, blocks * sizeof(cl_ulong), nullptr, "binning scan block sums", setting, device_bytes, true);
   set_arg(scan.h, 0, in);
@@ -78,8 +78,8 @@ DeviceTileBins bin_on_device(ClRuntime& rt, const RenderParams& p, cl_mem params
   ClKernel fill_k = make_kernel(program, "bin_fill"), sort_k = make_kernel(program, "bin_sort");
   auto t0 = Clock::now();
   const uint32_t tiles = static_cast<uint32_t>(p.tiles_x) * static_cast<uint32_t>(p.tiles_y);
-  const char* fewer_nodes = "use fewer nodes (the scene's nodes and nodes_file, or the --particles file)";
-  const char* tiles_setting = "use a larger tile (render.tile in the scene, or --tile) or a smaller image (--width/--height)";
+  const char* fewer_nodes = "use fewer nodes (the scene's nodes and nodes_file, or the particle file)";
+  const char* tiles_setting = "use a larger tile (render.tile) or a smaller image (camera.width, camera.height)";
   ClBuffer rect, key, tile_count, scanned, cursor, summary;
   DeviceTileBins bins;
   make_buffer(rt, rect, size_t(count) * sizeof(cl_int4), nullptr, "binning node rectangles", fewer_nodes, device_bytes,
@@ -120,10 +120,10 @@ DeviceTileBins bin_on_device(ClRuntime& rt, const RenderParams& p, cl_mem params
   bins.longest = sum[2];
   if (bins.total > UINT32_MAX)
     fail("tile binning: ", bins.total, " node-tile entries exceed 2^32; use a larger render.tile (now ", p.tile_size,
-         "), fewer or smaller nodes, or a smaller image (--width/--height)");
+         "), fewer or smaller nodes, or a smaller image (camera.width, camera.height)");
   make_buffer(rt, bins.node_index, bins.total * sizeof(cl_uint), nullptr, "tile node lists",
-              "use a larger tile (render.tile in the scene, or --tile), fewer or smaller nodes, or a smaller image "
-              "(--width/--height)",
+              "use a larger tile (render.tile), fewer or smaller nodes, or a smaller image "
+              "(camera.width, camera.height)",
               device_bytes, true);
   if (bins.total > 0) {
     set_arg(fill_k.h, 0, params);

@@ -41,7 +41,7 @@ std::vector<float4> node_colors(const Scene& scene)
   if (m.color_by != "velocity") fail(scene.source, ": material.color_by: '", m.color_by, "' is not a colouring");
   if (scene.node_velocity.size() != scene.nodes.size())
     fail(scene.velocity_source.empty() ? scene.source : scene.velocity_source,
-         ": no per-particle velocity, but material.color_by (--color-by) velocity needs one for every node "
+         ": no per-particle velocity, but material.color_by velocity needs one for every node "
          "(docs/particles.md lists the velocity attributes each format reads)");
   std::vector<double> speed(scene.nodes.size());
   for (size_t n = 0; n < speed.size(); ++n) speed[n] = glm::length(scene.node_velocity[n]);

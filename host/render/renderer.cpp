@@ -76,10 +76,10 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
   const RenderParams& p = fs.params;
   const size_t pixels = static_cast<size_t>(p.width) * p.height;
   const uint32_t count = static_cast<uint32_t>(fs.node_count());
-  const char* smaller_image = "render a smaller image (camera.width/height in the scene, or --width/--height)";
-  const char* fewer_nodes = "use fewer nodes (the scene's nodes and nodes_file, or the --particles file)";
-  const char* larger_tiles = "use a larger tile (render.tile in the scene, or --tile), fewer or smaller nodes, or a "
-                             "smaller image (--width/--height)";
+  const char* smaller_image = "render a smaller image (camera.width, camera.height)";
+  const char* fewer_nodes = "use fewer nodes (the scene's nodes and nodes_file, or the particle file)";
+  const char* larger_tiles = "use a larger tile (render.tile), fewer or smaller nodes, or a smaller image "
+                             "(camera.width, camera.height)";
   size_t total = 0;
   ClBuffer params, nodes, colors, host_offsets, host_indices, out;
   RenderStats stats;
@@ -116,8 +116,8 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
   } else {
     auto t_up = Clock::now();
     make_buffer(runtime_, host_offsets, fs.bins.offset.size() * sizeof(uint32_t), fs.bins.offset.data(),
-                "tile offsets", "use a larger tile (render.tile in the scene, or --tile) or a smaller image "
-                "(--width/--height)", total);
+                "tile offsets", "use a larger tile (render.tile) or a smaller image "
+                "(camera.width, camera.height)", total);
     make_buffer(runtime_, host_indices, fs.bins.node_index.size() * sizeof(uint32_t), fs.bins.node_index.data(),
                 "tile node lists", larger_tiles, total);
     upload_seconds += seconds_since(t_up);
