@@ -68,9 +68,9 @@ add_library(blobcast_core_objects OBJECT
   host/scene/scene.cpp
   host/scene/node_array.cpp
   host/cl/cl_runtime.cpp
+  host/cl/cl_objects.cpp
   host/render/frame_setup.cpp
   host/render/renderer.cpp
-  host/render/device_buffers.cpp
   host/render/device_binning.cpp
   host/render/node_colors.cpp
   host/render/srgb_encoding.cpp

@@ -10,77 +10,6 @@ namespace bc {
 
 const std::map<std::string, std::string>& embedded_kernel_files();  // generated at build time
 
-const char* cl_error_name(cl_int code)
-{
-  switch (code) {
-#define BC_CL_ERR(name) \
-  case name: return #name;
-    BC_CL_ERR(CL_SUCCESS)
-    BC_CL_ERR(CL_DEVICE_NOT_FOUND)
-    BC_CL_ERR(CL_DEVICE_NOT_AVAILABLE)
-    BC_CL_ERR(CL_COMPILER_NOT_AVAILABLE)
-    BC_CL_ERR(CL_MEM_OBJECT_ALLOCATION_FAILURE)
-    BC_CL_ERR(CL_OUT_OF_RESOURCES)
-    BC_CL_ERR(CL_OUT_OF_HOST_MEMORY)
-    BC_CL_ERR(CL_PROFILING_INFO_NOT_AVAILABLE)
-    BC_CL_ERR(CL_MEM_COPY_OVERLAP)
-    BC_CL_ERR(CL_IMAGE_FORMAT_MISMATCH)
-    BC_CL_ERR(CL_IMAGE_FORMAT_NOT_SUPPORTED)
-    BC_CL_ERR(CL_BUILD_PROGRAM_FAILURE)
-    BC_CL_ERR(CL_MAP_FAILURE)
-    BC_CL_ERR(CL_MISALIGNED_SUB_BUFFER_OFFSET)
-    BC_CL_ERR(CL_EXEC_STATUS_ERROR_FOR_EVENTS_IN_WAIT_LIST)
-    BC_CL_ERR(CL_COMPILE_PROGRAM_FAILURE)
-    BC_CL_ERR(CL_LINKER_NOT_AVAILABLE)
-    BC_CL_ERR(CL_LINK_PROGRAM_FAILURE)
-    BC_CL_ERR(CL_DEVICE_PARTITION_FAILED)
-    BC_CL_ERR(CL_KERNEL_ARG_INFO_NOT_AVAILABLE)
-    BC_CL_ERR(CL_INVALID_VALUE)
-    BC_CL_ERR(CL_INVALID_DEVICE_TYPE)
-    BC_CL_ERR(CL_INVALID_PLATFORM)
-    BC_CL_ERR(CL_INVALID_DEVICE)
-    BC_CL_ERR(CL_INVALID_CONTEXT)
-    BC_CL_ERR(CL_INVALID_QUEUE_PROPERTIES)
-    BC_CL_ERR(CL_INVALID_COMMAND_QUEUE)
-    BC_CL_ERR(CL_INVALID_HOST_PTR)
-    BC_CL_ERR(CL_INVALID_MEM_OBJECT)
-    BC_CL_ERR(CL_INVALID_IMAGE_FORMAT_DESCRIPTOR)
-    BC_CL_ERR(CL_INVALID_IMAGE_SIZE)
-    BC_CL_ERR(CL_INVALID_SAMPLER)
-    BC_CL_ERR(CL_INVALID_BINARY)
-    BC_CL_ERR(CL_INVALID_BUILD_OPTIONS)
-    BC_CL_ERR(CL_INVALID_PROGRAM)
-    BC_CL_ERR(CL_INVALID_PROGRAM_EXECUTABLE)
-    BC_CL_ERR(CL_INVALID_KERNEL_NAME)
-    BC_CL_ERR(CL_INVALID_KERNEL_DEFINITION)
-    BC_CL_ERR(CL_INVALID_KERNEL)
-    BC_CL_ERR(CL_INVALID_ARG_INDEX)
-    BC_CL_ERR(CL_INVALID_ARG_VALUE)
-    BC_CL_ERR(CL_INVALID_ARG_SIZE)
-    BC_CL_ERR(CL_INVALID_KERNEL_ARGS)
-    BC_CL_ERR(CL_INVALID_WORK_DIMENSION)
-    BC_CL_ERR(CL_INVALID_WORK_GROUP_SIZE)
-    BC_CL_ERR(CL_INVALID_WORK_ITEM_SIZE)
-    BC_CL_ERR(CL_INVALID_GLOBAL_OFFSET)
-    BC_CL_ERR(CL_INVALID_EVENT_WAIT_LIST)
-    BC_CL_ERR(CL_INVALID_EVENT)
-    BC_CL_ERR(CL_INVALID_OPERATION)
-    BC_CL_ERR(CL_INVALID_GL_OBJECT)
-    BC_CL_ERR(CL_INVALID_BUFFER_SIZE)
-    BC_CL_ERR(CL_INVALID_MIP_LEVEL)
-    BC_CL_ERR(CL_INVALID_GLOBAL_WORK_SIZE)
-    BC_CL_ERR(CL_INVALID_PROPERTY)
-#undef BC_CL_ERR
-    case -1001: return "CL_PLATFORM_NOT_FOUND_KHR";
-  }
-  return "unknown OpenCL error";
-}
-
-void cl_check(cl_int code, const char* call)
-{
-  if (code != CL_SUCCESS) fail("OpenCL: ", call, " failed with ", cl_error_name(code), " (", code, ")");
-}
-
 namespace {
 
 std::string platform_string(cl_platform_id p, cl_platform_info what)
@@ -250,27 +179,13 @@ ClRuntime::ClRuntime(const std::string& selector, const std::vector<cl_context_p
                                               reinterpret_cast<cl_context_properties>(device_.platform_id)};
   props.insert(props.end(), extra_properties.begin(), extra_properties.end());
   props.push_back(0);
-  context_ = clCreateContext(props.data(), 1, &device_.device_id, nullptr, nullptr, &err);
+  context_ = ClContext(clCreateContext(props.data(), 1, &device_.device_id, nullptr, nullptr, &err));
   cl_check(err, "clCreateContext");
-  queue_ = clCreateCommandQueue(context_, device_.device_id, 0, &err);
-  if (err != CL_SUCCESS) {
-    clReleaseContext(context_);
-    cl_check(err, "clCreateCommandQueue");
-  }
+  queue_ = ClQueue(clCreateCommandQueue(context_.h, device_.device_id, 0, &err));
+  cl_check(err, "clCreateCommandQueue");
 }
 
-ClRuntime::~ClRuntime()
-{
-  for (auto& [key, prog] : programs_) clReleaseProgram(prog);
-  if (queue_) clReleaseCommandQueue(queue_);
-  if (context_) clReleaseContext(context_);
-}
-
-void ClRuntime::forget_programs()
-{
-  for (auto& [key, prog] : programs_) clReleaseProgram(prog);
-  programs_.clear();
-}
+void ClRuntime::forget_programs() { programs_.clear(); }
 
 std::string ClRuntime::description() const
 {
@@ -292,7 +207,7 @@ cl_program ClRuntime::program(const std::string& main_file, const std::map<std::
   std::string key = main_file + "|" + options;
   if (auto it = programs_.find(key); it != programs_.end()) {
     last_cached_ = true;
-    return it->second;
+    return it->second.h;
   }
   std::string source = "// build options: " + options + "\n" + kernel_source(main_file);
 
@@ -304,7 +219,7 @@ cl_program ClRuntime::program(const std::string& main_file, const std::map<std::
   snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
   std::filesystem::path cached = dir.empty() ? std::filesystem::path() : dir / (std::string(hex) + ".bin");
   cl_int err = CL_SUCCESS;
-  cl_program prog = nullptr;
+  ClProgram prog;
   last_cached_ = false;
   if (!cached.empty()) {
     std::string bin = read_file(cached);
@@ -312,38 +227,36 @@ cl_program ClRuntime::program(const std::string& main_file, const std::map<std::
       const unsigned char* ptr = reinterpret_cast<const unsigned char*>(bin.data());
       size_t len = bin.size();
       cl_int status = CL_SUCCESS;
-      prog = clCreateProgramWithBinary(context_, 1, &device_.device_id, &len, &ptr, &status, &err);
+      prog = ClProgram(clCreateProgramWithBinary(context_.h, 1, &device_.device_id, &len, &ptr, &status, &err));
       if (err == CL_SUCCESS && status == CL_SUCCESS &&
-          clBuildProgram(prog, 1, &device_.device_id, options.c_str(), nullptr, nullptr) == CL_SUCCESS) {
+          clBuildProgram(prog.h, 1, &device_.device_id, options.c_str(), nullptr, nullptr) == CL_SUCCESS) {
         last_cached_ = true;
-      } else if (prog) {
-        clReleaseProgram(prog);
-        prog = nullptr;
+      } else {
+        prog.reset();
       }
     }
   }
-  if (!prog) {
+  if (!prog.h) {
     const char* src = source.c_str();
     size_t len = source.size();
-    prog = clCreateProgramWithSource(context_, 1, &src, &len, &err);
+    prog = ClProgram(clCreateProgramWithSource(context_.h, 1, &src, &len, &err));
     cl_check(err, "clCreateProgramWithSource");
-    err = clBuildProgram(prog, 1, &device_.device_id, options.c_str(), nullptr, nullptr);
+    err = clBuildProgram(prog.h, 1, &device_.device_id, options.c_str(), nullptr, nullptr);
     if (err != CL_SUCCESS) {
       size_t n = 0;
-      clGetProgramBuildInfo(prog, device_.device_id, CL_PROGRAM_BUILD_LOG, 0, nullptr, &n);
+      clGetProgramBuildInfo(prog.h, device_.device_id, CL_PROGRAM_BUILD_LOG, 0, nullptr, &n);
       std::string log(n, '\0');
-      clGetProgramBuildInfo(prog, device_.device_id, CL_PROGRAM_BUILD_LOG, n, log.data(), nullptr);
-      clReleaseProgram(prog);
+      clGetProgramBuildInfo(prog.h, device_.device_id, CL_PROGRAM_BUILD_LOG, n, log.data(), nullptr);
       fail("OpenCL: clBuildProgram failed with ", cl_error_name(err), " (", err, ") for ", main_file,
            " with options '", options, "' on ", device_.name, "; build log:\n", log);
     }
     if (!cached.empty()) {  // best effort: a cache that cannot be written only costs time
       size_t bin_size = 0;
-      if (clGetProgramInfo(prog, CL_PROGRAM_BINARY_SIZES, sizeof(bin_size), &bin_size, nullptr) == CL_SUCCESS &&
+      if (clGetProgramInfo(prog.h, CL_PROGRAM_BINARY_SIZES, sizeof(bin_size), &bin_size, nullptr) == CL_SUCCESS &&
           bin_size > 0) {
         std::string bin(bin_size, '\0');
         unsigned char* ptr = reinterpret_cast<unsigned char*>(bin.data());
-        if (clGetProgramInfo(prog, CL_PROGRAM_BINARIES, sizeof(ptr), &ptr, nullptr) == CL_SUCCESS) {
+        if (clGetProgramInfo(prog.h, CL_PROGRAM_BINARIES, sizeof(ptr), &ptr, nullptr) == CL_SUCCESS) {
           std::error_code ec;
           std::filesystem::create_directories(dir, ec);
           std::filesystem::path tmp = cached;
@@ -355,8 +268,9 @@ cl_program ClRuntime::program(const std::string& main_file, const std::map<std::
       }
     }
   }
-  programs_[key] = prog;
-  return prog;
+  cl_program built = prog.h;
+  programs_[key] = std::move(prog);
+  return built;
 }
 
 }  // namespace bc

@@ -1,22 +1,15 @@
 #pragma once
 // OpenCL platform and device selection, and the one program builder: a defines map in,
 // a cached program out; build failures throw with the full log (after OpenMM's OpenCLContext).
-#define CL_TARGET_OPENCL_VERSION 120
-#include <CL/cl.h>
-
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "cl/cl_objects.h"
 #include "core/error.h"
 
 namespace bc {
-
-const char* cl_error_name(cl_int code);
-
-// Throws bc::Error naming the OpenCL call and the error code by name.
-void cl_check(cl_int code, const char* call);
 
 struct DeviceInfo {
   int index;  // over all platforms, in enumeration order
@@ -46,12 +39,11 @@ class ClRuntime {
   // the context's properties after CL_CONTEXT_PLATFORM: e.g. CL_GL_CONTEXT_KHR and
   // CL_GLX_DISPLAY_KHR for a context shared with OpenGL (blobcast view).
   ClRuntime(const std::string& selector, const std::vector<cl_context_properties>& extra_properties);
-  ~ClRuntime();
   ClRuntime(const ClRuntime&) = delete;
   ClRuntime& operator=(const ClRuntime&) = delete;
 
-  cl_context context() const { return context_; }
-  cl_command_queue queue() const { return queue_; }
+  cl_context context() const { return context_.h; }
+  cl_command_queue queue() const { return queue_.h; }
   cl_device_id device() const { return device_.device_id; }
   const DeviceInfo& device_info() const { return device_; }
   std::string description() const;
@@ -69,9 +61,9 @@ class ClRuntime {
 
  private:
   DeviceInfo device_;
-  cl_context context_ = nullptr;
-  cl_command_queue queue_ = nullptr;
-  std::map<std::string, cl_program> programs_;
+  ClContext context_;
+  ClQueue queue_;  // released before the context, the programs before both
+  std::map<std::string, ClProgram> programs_;
   std::string last_options_;
   bool last_cached_ = false;
 };

@@ -12,8 +12,6 @@ namespace {
 
 const char* kShrink = "lower render.ambient_resolution (or --ambient-resolution)";
 
-size_t round_up(size_t n, size_t m) { return (n + m - 1) / m * m; }
-
 }  // namespace
 
 AmbientGridInfo ambient_grid_geometry(const FrameSetup& frame, const AmbientOptions& o)
@@ -131,12 +129,7 @@ std::map<std::string, std::string> ambient_defines(const FrameSetup& frame, int 
 
 DeviceAmbientGrid::DeviceAmbientGrid(ClRuntime& rt, const FrameSetup& frame, const AmbientOptions& o) : rt_(rt)
 {
-  try {
-    build(frame, o);
-  } catch (...) {
-    release();
-    throw;
-  }
+  build(frame, o);
 }
 
 void DeviceAmbientGrid::build(const FrameSetup& frame, const AmbientOptions& o)
@@ -150,50 +143,21 @@ void DeviceAmbientGrid::build(const FrameSetup& frame, const AmbientOptions& o)
   }
   cl_program program = rt.program("ambient_grid.cl", ambient_defines(frame, o.k_largest));
   auto t0 = std::chrono::steady_clock::now();  // after the program build: a one-time cost, as the render kernel's
-  cl_ulong max_alloc = 0;
-  cl_check(clGetDeviceInfo(rt.device(), CL_DEVICE_MAX_MEM_ALLOC_SIZE, sizeof max_alloc, &max_alloc, nullptr),
-           "clGetDeviceInfo(CL_DEVICE_MAX_MEM_ALLOC_SIZE)");
-  std::vector<cl_kernel> kernels;
-  struct Release {  // kernels and scratch buffers go on every exit path, errors included
-    std::vector<cl_kernel>& k;
-    std::vector<cl_mem>& m;
-    ~Release()
-    {
-      for (cl_kernel x : k) clReleaseKernel(x);
-      for (cl_mem x : m) clReleaseMemObject(x);
-      m.clear();
-    }
-  } release{kernels, scratch_};
-  auto kernel = [&](const char* name) {
-    cl_int err = CL_SUCCESS;
-    cl_kernel k = clCreateKernel(program, name, &err);
-    cl_check(err, name);
-    kernels.push_back(k);
-    return k;
+  // Kernels and scratch buffers go on every exit path, errors included.
+  std::vector<ClKernel> kernels;
+  std::vector<ClBuffer> scratch;
+  size_t total = 0;  // this build's buffers, against the device's memory
+  auto kernel = [&](const char* name) { return kernels.emplace_back(make_kernel(program, name)).h; };
+  auto buffer = [&](ClBuffer& out, size_t bytes, const void* data, const char* what) {
+    make_buffer(rt, out, bytes, data, what, kShrink, total, true);
+    bytes_ += bytes;
+    return out.h;
   };
-  auto buffer = [&](cl_mem& out, size_t bytes, const void* data, const char* what, bool scratch = false) {
-    bytes = std::max<size_t>(bytes, 16);
-    if (bytes > max_alloc)
-      fail("ambient grid: ", what, ": ", bytes, " bytes exceed the device's CL_DEVICE_MAX_MEM_ALLOC_SIZE of ",
-           max_alloc, " bytes; ", kShrink);
-    cl_int err = CL_SUCCESS;
-    out = clCreateBuffer(rt.context(), data ? CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR : CL_MEM_READ_WRITE, bytes,
-                         const_cast<void*>(data), &err);
-    if (err != CL_SUCCESS)
-      fail("ambient grid: clCreateBuffer for ", what, " (", bytes, " bytes) failed with ", cl_error_name(err), "; ",
-           kShrink);
-    if (scratch) scratch_.push_back(out);
-    else bytes_ += bytes;
-    return out;
+  auto scratch_buffer = [&](size_t bytes, const char* what) {
+    make_buffer(rt, scratch.emplace_back(), bytes, nullptr, what, kShrink, total, true);
+    return scratch.back().h;
   };
-  auto args = [&](cl_kernel k, std::initializer_list<std::pair<size_t, const void*>> list) {
-    cl_uint i = 0;
-    for (auto [size, ptr] : list) cl_check(clSetKernelArg(k, i++, size, ptr), "clSetKernelArg(ambient grid)");
-  };
-  auto run = [&](cl_kernel k, size_t n, const char* what) {
-    size_t global = round_up(std::max<size_t>(n, 1), 64);
-    cl_check(clEnqueueNDRangeKernel(rt.queue(), k, 1, nullptr, &global, nullptr, 0, nullptr, nullptr), what);
-  };
+  auto run = [&](cl_kernel k, size_t n, const char* what) { enqueue_1d_rounded(rt, k, std::max<size_t>(n, 1), 64, what); };
   auto read_uint = [&](cl_mem m, size_t index) {
     uint32_t v = 0;
     cl_check(clEnqueueReadBuffer(rt.queue(), m, CL_TRUE, index * 4, 4, &v, 0, nullptr, nullptr),
@@ -209,31 +173,29 @@ void DeviceAmbientGrid::build(const FrameSetup& frame, const AmbientOptions& o)
   auto scan = [&](cl_mem data, uint32_t n) {
     uint32_t chunk = std::max<uint32_t>(64, static_cast<uint32_t>(std::ceil(std::sqrt(double(n)))));
     uint32_t chunks = (n + chunk - 1) / chunk;
-    cl_mem totals;
-    buffer(totals, size_t(chunks) * 4, nullptr, "scan totals", true);
-    args(k_chunks, {{sizeof(cl_mem), &data}, {4, &n}, {4, &chunk}, {sizeof(cl_mem), &totals}});
+    cl_mem totals = scratch_buffer(size_t(chunks) * 4, "ambient grid scan totals");
+    set_args(k_chunks, "scan_chunks", data, n, chunk, totals);
     run(k_chunks, chunks, "scan_chunks");
-    args(k_totals, {{sizeof(cl_mem), &totals}, {4, &chunks}});
+    set_args(k_totals, "scan_totals", totals, chunks);
     run(k_totals, 1, "scan_totals");
-    args(k_add, {{sizeof(cl_mem), &data}, {4, &n}, {4, &chunk}, {sizeof(cl_mem), &totals}});
+    set_args(k_add, "scan_add", data, n, chunk, totals);
     run(k_add, chunks, "scan_add");
   };
 
   const size_t cells = size_t(info_.nx) * info_.ny * info_.nz;
   const uint32_t ncells = uint32_t(cells), nnodes = uint32_t(frame.nodes.size());
-  buffer(params_, sizeof(RenderParams), &frame.params, "render parameters");
-  buffer(info_buf_, sizeof(AmbientGridInfo), &info_, "grid description");
-  buffer(nodes_, frame.nodes.size() * sizeof(Node), frame.nodes.data(), "nodes");
-  buffer(offset_, (cells + 1) * 4, nullptr, "cell offsets");
-  zero(offset_, (cells + 1) * 4);
+  cl_mem params = buffer(params_, sizeof(RenderParams), &frame.params, "ambient grid render parameters");
+  cl_mem info = buffer(info_buf_, sizeof(AmbientGridInfo), &info_, "ambient grid description");
+  cl_mem nodes = buffer(nodes_, frame.nodes.size() * sizeof(Node), frame.nodes.data(), "ambient grid nodes");
+  cl_mem offset = buffer(offset_, (cells + 1) * 4, nullptr, "ambient grid cell offsets");
+  zero(offset, (cells + 1) * 4);
   cl_kernel k_count = kernel("ambient_count");
-  args(k_count, {{sizeof(cl_mem), &info_buf_}, {sizeof(cl_mem), &nodes_}, {4, &nnodes}, {sizeof(cl_mem), &offset_}});
+  set_args(k_count, "ambient_count", info, nodes, nnodes, offset);
   run(k_count, nnodes, "ambient_count");
-  cl_mem max_buf;
-  buffer(max_buf, 4, nullptr, "max overlap", true);
+  cl_mem max_buf = scratch_buffer(4, "ambient grid max overlap");
   zero(max_buf, 4);
   cl_kernel k_max = kernel("ambient_max_count");
-  args(k_max, {{sizeof(cl_mem), &offset_}, {4, &ncells}, {sizeof(cl_mem), &max_buf}});
+  set_args(k_max, "ambient_max_count", offset, ncells, max_buf);
   run(k_max, cells, "ambient_max_count");
   max_overlap_ = read_uint(max_buf, 0);
   if (max_overlap_ <= uint32_t(o.k_largest) && !o.force) {
@@ -241,47 +203,30 @@ void DeviceAmbientGrid::build(const FrameSetup& frame, const AmbientOptions& o)
     return;
   }
   built_ = true;
-  scan(offset_, ncells + 1);
-  entries_ = read_uint(offset_, cells);
-  buffer(list_, entries_ * 4, nullptr, "cell node lists");
-  cl_mem cursor;
-  buffer(cursor, cells * 4, nullptr, "fill cursors", true);
-  cl_check(clEnqueueCopyBuffer(rt.queue(), offset_, cursor, 0, 0, cells * 4, 0, nullptr, nullptr), "clEnqueueCopyBuffer");
+  scan(offset, ncells + 1);
+  entries_ = read_uint(offset, cells);
+  cl_mem list = buffer(list_, entries_ * 4, nullptr, "ambient grid cell node lists");
+  cl_mem cursor = scratch_buffer(cells * 4, "ambient grid fill cursors");
+  cl_check(clEnqueueCopyBuffer(rt.queue(), offset, cursor, 0, 0, cells * 4, 0, nullptr, nullptr), "clEnqueueCopyBuffer");
   cl_kernel k_fill = kernel("ambient_fill");
-  args(k_fill, {{sizeof(cl_mem), &info_buf_}, {sizeof(cl_mem), &nodes_}, {4, &nnodes}, {sizeof(cl_mem), &cursor},
-                {sizeof(cl_mem), &list_}});
+  set_args(k_fill, "ambient_fill", info, nodes, nnodes, cursor, list);
   run(k_fill, nnodes, "ambient_fill");
-  cl_mem over_k;
-  buffer(over_k, (cells + 1) * 4, nullptr, "over-K flags", true);
+  cl_mem over_k = scratch_buffer((cells + 1) * 4, "ambient grid over-K flags");
   zero(over_k, (cells + 1) * 4);
   cl_kernel k_select = kernel("ambient_select");
-  args(k_select, {{sizeof(cl_mem), &params_}, {sizeof(cl_mem), &info_buf_}, {sizeof(cl_mem), &nodes_},
-                  {sizeof(cl_mem), &offset_}, {sizeof(cl_mem), &list_}, {sizeof(cl_mem), &over_k}});
+  set_args(k_select, "ambient_select", params, info, nodes, offset, list, over_k);
   run(k_select, cells, "ambient_select");
-  buffer(slot_, (cells + 1) * 4, nullptr, "cell slots");
-  cl_check(clEnqueueCopyBuffer(rt.queue(), over_k, slot_, 0, 0, (cells + 1) * 4, 0, nullptr, nullptr),
+  cl_mem slot = buffer(slot_, (cells + 1) * 4, nullptr, "ambient grid cell slots");
+  cl_check(clEnqueueCopyBuffer(rt.queue(), over_k, slot, 0, 0, (cells + 1) * 4, 0, nullptr, nullptr),
            "clEnqueueCopyBuffer");
-  scan(slot_, ncells + 1);
-  cells_over_k_ = read_uint(slot_, cells);
-  buffer(corners_, cells_over_k_ * 8 * sizeof(float), nullptr, "ambient corner values");
+  scan(slot, ncells + 1);
+  cells_over_k_ = read_uint(slot, cells);
+  cl_mem corners = buffer(corners_, cells_over_k_ * 8 * sizeof(float), nullptr, "ambient grid corner values");
   cl_kernel k_corners = kernel("ambient_corners");
-  args(k_corners, {{sizeof(cl_mem), &params_}, {sizeof(cl_mem), &info_buf_}, {sizeof(cl_mem), &nodes_},
-                   {sizeof(cl_mem), &offset_}, {sizeof(cl_mem), &list_}, {sizeof(cl_mem), &over_k},
-                   {sizeof(cl_mem), &slot_}, {sizeof(cl_mem), &corners_}});
+  set_args(k_corners, "ambient_corners", params, info, nodes, offset, list, over_k, slot, corners);
   run(k_corners, cells, "ambient_corners");
   cl_check(clFinish(rt.queue()), "clFinish(ambient grid)");
   seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-DeviceAmbientGrid::~DeviceAmbientGrid() { release(); }
-
-void DeviceAmbientGrid::release()
-{
-  for (cl_mem* m : {&params_, &info_buf_, &nodes_, &offset_, &list_, &slot_, &corners_})
-    if (*m) {
-      clReleaseMemObject(*m);
-      *m = nullptr;
-    }
 }
 
 std::string DeviceAmbientGrid::summary() const
@@ -315,15 +260,10 @@ AmbientGrid DeviceAmbientGrid::download() const
   g.cell_nodes.resize(entries_);
   g.cell_slot.resize(cells + 1);
   g.corners.resize(cells_over_k_ * 8);
-  auto read = [&](cl_mem m, size_t bytes, void* out) {
-    if (bytes)
-      cl_check(clEnqueueReadBuffer(rt_.queue(), m, CL_TRUE, 0, bytes, out, 0, nullptr, nullptr),
-               "clEnqueueReadBuffer(ambient grid)");
-  };
-  read(offset_, g.cell_offset.size() * 4, g.cell_offset.data());
-  read(list_, g.cell_nodes.size() * 4, g.cell_nodes.data());
-  read(slot_, g.cell_slot.size() * 4, g.cell_slot.data());
-  read(corners_, g.corners.size() * 4, g.corners.data());
+  read_buffer(rt_, offset_.h, g.cell_offset.size() * 4, g.cell_offset.data(), "ambient grid cell offsets");
+  read_buffer(rt_, list_.h, g.cell_nodes.size() * 4, g.cell_nodes.data(), "ambient grid cell node lists");
+  read_buffer(rt_, slot_.h, g.cell_slot.size() * 4, g.cell_slot.data(), "ambient grid cell slots");
+  read_buffer(rt_, corners_.h, g.corners.size() * 4, g.corners.data(), "ambient grid corner values");
   return g;
 }
 

@@ -48,7 +48,6 @@ AmbientGrid build_ambient_grid_host(const FrameSetup& frame, const AmbientOption
 class DeviceAmbientGrid {
  public:
   DeviceAmbientGrid(ClRuntime& runtime, const FrameSetup& frame, const AmbientOptions& options);
-  ~DeviceAmbientGrid();
   DeviceAmbientGrid(const DeviceAmbientGrid&) = delete;
   DeviceAmbientGrid& operator=(const DeviceAmbientGrid&) = delete;
 
@@ -62,19 +61,18 @@ class DeviceAmbientGrid {
   std::string summary() const;  // one line for the render log
 
   // The buffers render_ambient.cl reads.
-  cl_mem params() const { return params_; }
-  cl_mem info_buffer() const { return info_buf_; }
-  cl_mem nodes() const { return nodes_; }
-  cl_mem cell_offset() const { return offset_; }
-  cl_mem cell_nodes() const { return list_; }
-  cl_mem cell_slot() const { return slot_; }
-  cl_mem corners() const { return corners_; }
+  cl_mem params() const { return params_.h; }
+  cl_mem info_buffer() const { return info_buf_.h; }
+  cl_mem nodes() const { return nodes_.h; }
+  cl_mem cell_offset() const { return offset_.h; }
+  cl_mem cell_nodes() const { return list_.h; }
+  cl_mem cell_slot() const { return slot_.h; }
+  cl_mem corners() const { return corners_.h; }
 
   AmbientGrid download() const;  // reads the arrays back (tests)
 
  private:
   void build(const FrameSetup& frame, const AmbientOptions& options);
-  void release();
   ClRuntime& rt_;
   AmbientGridInfo info_{};
   bool built_ = false;
@@ -82,9 +80,7 @@ class DeviceAmbientGrid {
   uint32_t max_overlap_ = 0;
   size_t cells_over_k_ = 0, entries_ = 0, bytes_ = 0;
   double seconds_ = 0;
-  cl_mem params_ = nullptr, info_buf_ = nullptr, nodes_ = nullptr, offset_ = nullptr, list_ = nullptr,
-         slot_ = nullptr, corners_ = nullptr;
-  std::vector<cl_mem> scratch_;
+  ClBuffer params_, info_buf_, nodes_, offset_, list_, slot_, corners_;
 };
 
 // Build-time defines of ambient_grid.cl and render_ambient.cl: the frame's variant plus

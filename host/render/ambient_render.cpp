@@ -32,37 +32,27 @@ RenderedImage render_on_ambient_grid(ClRuntime& rt, const FrameSetup& fs, const 
   auto t_build = Clock::now();
   cl_program program = rt.program("render_ambient.cl", ambient_defines(fs, grid.info().k_largest));
   double build_seconds = seconds_since(t_build);
-  cl_int err = CL_SUCCESS;
-  cl_kernel kernel = clCreateKernel(program, "render_ambient", &err);
-  cl_check(err, "clCreateKernel(render_ambient)");
+  ClKernel kernel = make_kernel(program, "render_ambient");
   auto t0 = Clock::now();
   size_t pixels = size_t(p.width) * p.height;
   RenderedImage img;
   img.width = p.width;
   img.height = p.height;
   img.pixels.resize(pixels);
-  cl_mem out = clCreateBuffer(rt.context(), CL_MEM_WRITE_ONLY, pixels * sizeof(PixelResult), nullptr, &err);
-  if (err != CL_SUCCESS) {
-    clReleaseKernel(kernel);
-    fail("OpenCL: clCreateBuffer for pixel results (", pixels * sizeof(PixelResult), " bytes) failed with ",
-         cl_error_name(err), "; render a smaller image (--width/--height)");
-  }
-  cl_mem args[] = {grid.params(),     grid.info_buffer(), grid.nodes(), grid.cell_offset(),
-                   grid.cell_nodes(), grid.cell_slot(),   grid.corners(), out};
-  cl_int status = CL_SUCCESS;
-  for (cl_uint a = 0; a < 8; ++a) status |= clSetKernelArg(kernel, a, sizeof(cl_mem), &args[a]);
-  for (int row = 0; row < p.height && status == CL_SUCCESS; row += kRowsPerDispatch) {
+  ClBuffer out;
+  size_t device_bytes = grid.device_bytes();
+  make_buffer(rt, out, pixels * sizeof(PixelResult), nullptr, "pixel results",
+              "render a smaller image (camera.width/height in the scene, or --width/--height)", device_bytes);
+  set_args(kernel.h, "render_ambient", grid.params(), grid.info_buffer(), grid.nodes(), grid.cell_offset(),
+           grid.cell_nodes(), grid.cell_slot(), grid.corners(), out.h);
+  for (int row = 0; row < p.height; row += kRowsPerDispatch) {
     size_t rows = size_t(std::min(kRowsPerDispatch, p.height - row));
     size_t offset[2] = {0, size_t(row)};
     size_t global[2] = {size_t(p.width), rows};
-    status = clEnqueueNDRangeKernel(rt.queue(), kernel, 2, offset, global, nullptr, 0, nullptr, nullptr);
+    cl_check(clEnqueueNDRangeKernel(rt.queue(), kernel.h, 2, offset, global, nullptr, 0, nullptr, nullptr),
+             "clEnqueueNDRangeKernel(render_ambient)");
   }
-  if (status == CL_SUCCESS)
-    status = clEnqueueReadBuffer(rt.queue(), out, CL_TRUE, 0, pixels * sizeof(PixelResult), img.pixels.data(), 0,
-                                 nullptr, nullptr);
-  clReleaseMemObject(out);
-  clReleaseKernel(kernel);
-  cl_check(status, "render_ambient (set arguments, enqueue or read back)");
+  read_buffer(rt, out.h, pixels * sizeof(PixelResult), img.pixels.data(), "render_ambient pixel results");
   double kernel_seconds = seconds_since(t0);
   img.stats = summarize(img.pixels);
   img.stats.kernel_seconds = kernel_seconds;

@@ -9,7 +9,7 @@
 
 #include <glm/glm.hpp>
 
-#include "render/device_buffers.h"
+#include "cl/cl_runtime.h"
 #include "render/frame_setup.h"
 
 namespace bc {

@@ -9,7 +9,6 @@
 
 #include "render/ambient_render.h"
 #include "render/device_binning.h"
-#include "render/device_buffers.h"
 #include "render/srgb_encoding.h"
 
 namespace bc {
@@ -95,8 +94,7 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
     make_buffer(runtime_, nodes, fs.nodes.size() * sizeof(Node), fs.nodes.data(), "nodes", fewer_nodes, total);
   }
   if (fs.device_nodes && fs.device_nodes->colors) {
-    colors.h = fs.device_nodes->colors;
-    clRetainMemObject(colors.h);  // the handle releases its own reference
+    colors = ClBuffer::shared(fs.device_nodes->colors);
   } else {
     make_buffer(runtime_, colors, fs.node_colors.size() * sizeof(float4), fs.node_colors.data(), "node colours",
                 fewer_nodes, total);

@@ -78,48 +78,24 @@ std::vector<double> volumes_on_device(const Scene& s, const SortedParticles& sp,
   cl_program program = rt.program("sph_volumes.cl", {{"BC_KERNEL", std::to_string(p.kernel_family)},
                                                      {"BC_MODE", std::to_string(BC_MODE_SUM)},
                                                      {"BC_METHOD", std::to_string(BC_METHOD_NEWTON)}});
-  cl_int err = CL_SUCCESS;
-  cl_kernel kernel = clCreateKernel(program, "particle_volumes", &err);
-  cl_check(err, "clCreateKernel(particle_volumes)");
+  ClKernel kernel = make_kernel(program, "particle_volumes");
   std::vector<float4> pos;
   for (const glm::dvec3& x : sp.local) pos.push_back({float(x.x), float(x.y), float(x.z), 0});
   cpu32::ParticleGrid g{float(sp.grid.ox), float(sp.grid.oy), float(sp.grid.oz), float(sp.grid.cell),
                         sp.grid.nx,        sp.grid.ny,        sp.grid.nz,        float(sp.grid.inv_r2)};
   uint32_t count = uint32_t(pos.size());
-  std::vector<cl_mem> buffers;
-  auto buffer = [&](size_t bytes, const void* data, const char* what) {
-    cl_mem m = clCreateBuffer(rt.context(), data ? CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR : CL_MEM_WRITE_ONLY, bytes,
-                              const_cast<void*>(data), &err);
-    if (err != CL_SUCCESS) {
-      for (cl_mem b : buffers) clReleaseMemObject(b);
-      clReleaseKernel(kernel);
-      fail("OpenCL: clCreateBuffer for ", what, " (", bytes, " bytes) failed with ", cl_error_name(err), " (", err, ")");
-    }
-    buffers.push_back(m);
-    return m;
-  };
-  cl_mem b_params = buffer(sizeof p, &p, "SPH parameters");
-  cl_mem b_pos = buffer(pos.size() * sizeof(float4), pos.data(), "particle positions");
-  cl_mem b_start = buffer(sp.cell_start.size() * 4, sp.cell_start.data(), "particle grid cells");
-  cl_mem b_sorted = buffer(sp.sorted.size() * 4, sp.sorted.data(), "sorted particles");
-  cl_mem b_out = buffer(pos.size() * sizeof(float), nullptr, "particle volumes");
+  const char* fewer = "use fewer particles (the scene's nodes and nodes_file, or the --particles file)";
+  size_t total = 0;
+  ClBuffer b_params, b_pos, b_start, b_sorted, b_out;
+  make_buffer(rt, b_params, sizeof p, &p, "SPH parameters", "(a fixed size)", total);
+  make_buffer(rt, b_pos, pos.size() * sizeof(float4), pos.data(), "particle positions", fewer, total);
+  make_buffer(rt, b_start, sp.cell_start.size() * 4, sp.cell_start.data(), "particle grid cells", fewer, total);
+  make_buffer(rt, b_sorted, sp.sorted.size() * 4, sp.sorted.data(), "sorted particles", fewer, total);
+  make_buffer(rt, b_out, pos.size() * sizeof(float), nullptr, "particle volumes", fewer, total);
+  set_args(kernel.h, "particle_volumes", b_params.h, b_pos.h, b_start.h, b_sorted.h, g, count, b_out.h);
+  enqueue_1d_rounded(rt, kernel.h, pos.size(), 64, "particle_volumes");
   std::vector<float> out(pos.size());
-  cl_int status = CL_SUCCESS;
-  status |= clSetKernelArg(kernel, 0, sizeof(cl_mem), &b_params);
-  status |= clSetKernelArg(kernel, 1, sizeof(cl_mem), &b_pos);
-  status |= clSetKernelArg(kernel, 2, sizeof(cl_mem), &b_start);
-  status |= clSetKernelArg(kernel, 3, sizeof(cl_mem), &b_sorted);
-  status |= clSetKernelArg(kernel, 4, sizeof(g), &g);
-  status |= clSetKernelArg(kernel, 5, sizeof(count), &count);
-  status |= clSetKernelArg(kernel, 6, sizeof(cl_mem), &b_out);
-  size_t global = (pos.size() + 63) / 64 * 64;
-  if (status == CL_SUCCESS)
-    status = clEnqueueNDRangeKernel(rt.queue(), kernel, 1, nullptr, &global, nullptr, 0, nullptr, nullptr);
-  if (status == CL_SUCCESS)
-    status = clEnqueueReadBuffer(rt.queue(), b_out, CL_TRUE, 0, out.size() * sizeof(float), out.data(), 0, nullptr, nullptr);
-  for (cl_mem b : buffers) clReleaseMemObject(b);
-  clReleaseKernel(kernel);
-  cl_check(status, "particle_volumes (set arguments, enqueue or read back)");
+  read_buffer(rt, b_out.h, out.size() * sizeof(float), out.data(), "particle volumes");
   return std::vector<double>(out.begin(), out.end());
 }
 

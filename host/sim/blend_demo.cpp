@@ -63,15 +63,9 @@ BlendDemo::BlendDemo(ClRuntime& runtime, const BlendConfig& config) : runtime_(r
 {
   validate_blend_config(config_);
   contact_ = config_.contact_radius > 0 ? config_.contact_radius : float(solo_radius(config_));
-  cl_int err = CL_SUCCESS;
-  nodes_buffer_ = clCreateBuffer(runtime_.context(), CL_MEM_READ_WRITE, 3 * sizeof(Node), nullptr, &err);
-  cl_check(err, "clCreateBuffer(blend demo nodes)");
+  size_t total = 0;
+  make_buffer(runtime_, nodes_buffer_, 3 * sizeof(Node), nullptr, "blend demo nodes", "(a fixed size)", total, true);
   reset();
-}
-
-BlendDemo::~BlendDemo()
-{
-  if (nodes_buffer_) clReleaseMemObject(nodes_buffer_);
 }
 
 void BlendDemo::reset()
@@ -130,7 +124,7 @@ void BlendDemo::upload()
     nodes[i].centre_radius = {float(x_[i].x), float(x_[i].y), float(x_[i].z), config_.node_radius};
     nodes[i].strength_hull = {config_.node_strength, 0, 0, 0};
   }
-  cl_check(clEnqueueWriteBuffer(runtime_.queue(), nodes_buffer_, CL_TRUE, 0, sizeof nodes, nodes, 0, nullptr, nullptr),
+  cl_check(clEnqueueWriteBuffer(runtime_.queue(), nodes_buffer_.h, CL_TRUE, 0, sizeof nodes, nodes, 0, nullptr, nullptr),
            "clEnqueueWriteBuffer(blend demo nodes)");
 }
 

@@ -43,7 +43,6 @@ void validate_blend_config(const BlendConfig& config);
 class BlendDemo {
  public:
   BlendDemo(ClRuntime& runtime, const BlendConfig& config = {});
-  ~BlendDemo();
   BlendDemo(const BlendDemo&) = delete;
   BlendDemo& operator=(const BlendDemo&) = delete;
 
@@ -54,7 +53,7 @@ class BlendDemo {
   const BlendConfig& config() const { return config_; }
 
   // Three world-space Node records: centre_radius = (x, y, z, R), strength_hull = (s, 0, 0, 0).
-  cl_mem render_nodes() const { return nodes_buffer_; }
+  cl_mem render_nodes() const { return nodes_buffer_.h; }
   std::vector<glm::vec3> positions() const;
   std::vector<glm::vec3> velocities() const;
 
@@ -65,7 +64,7 @@ class BlendDemo {
   float contact_ = 0;
   std::array<glm::dvec3, 3> x_{}, v_{};
   double time_ = 0;
-  cl_mem nodes_buffer_ = nullptr;
+  ClBuffer nodes_buffer_;
 };
 
 // A scene for the demo: no nodes (they come from render_nodes()), kernel blob, mode sum,

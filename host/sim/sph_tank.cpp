@@ -102,31 +102,6 @@ double lattice_mass(const TankConfig& c)
   return c.rest_density / sum;
 }
 
-struct ClKernel {
-  cl_kernel k = nullptr;
-  ~ClKernel()
-  {
-    if (k) clReleaseKernel(k);
-  }
-};
-
-struct ClBuffer {
-  cl_mem m = nullptr;
-  ~ClBuffer()
-  {
-    if (m) clReleaseMemObject(m);
-  }
-};
-
-template <typename... Args>
-void set_args(cl_kernel k, const char* name, const Args&... args)
-{
-  cl_uint index = 0;
-  cl_int status = CL_SUCCESS;
-  ((status |= clSetKernelArg(k, index++, sizeof(Args), &args)), ...);
-  if (status != CL_SUCCESS) fail("OpenCL: clSetKernelArg(", name, ") failed");
-}
-
 // The positions (and velocities) of particles [first, first + n) written to the device.
 void upload_particles(cl_command_queue q, cl_mem pos, cl_mem vel, uint32_t first,
                              const std::vector<glm::vec3>& x, const std::vector<glm::vec3>& v)
@@ -319,11 +294,7 @@ SphTank::SphTank(ClRuntime& runtime, const TankConfig& config) : runtime_(runtim
   d.scan_group = 256;
   while (d.scan_group > runtime.max_work_group_size()) d.scan_group /= 2;
   d.program = runtime.program("sph_sim.cl", {{"BC_SCAN_WG", std::to_string(d.scan_group)}});
-  auto kernel = [&](ClKernel& k, const char* name) {
-    cl_int err = CL_SUCCESS;
-    k.k = clCreateKernel(d.program, name, &err);
-    cl_check(err, name);
-  };
+  auto kernel = [&](ClKernel& k, const char* name) { k = make_kernel(d.program, name); };
   kernel(d.count_cells, "sph_count_cells");
   kernel(d.scan_cells, "sph_scan_cells");
   kernel(d.fill_cells, "sph_fill_cells");
@@ -337,27 +308,26 @@ SphTank::SphTank(ClRuntime& runtime, const TankConfig& config) : runtime_(runtim
   std::vector<glm::vec3> walls = wall_particles(config_);
   boundary_count_ = uint32_t(walls.size());
   d.capacity = boundary_count_ + std::max<uint32_t>(config_.max_particles, 1);
-  auto buffer = [&](ClBuffer& b, size_t bytes, const char* what) {
-    cl_int err = CL_SUCCESS;
-    b.m = clCreateBuffer(runtime.context(), CL_MEM_READ_WRITE, bytes, nullptr, &err);
-    if (err != CL_SUCCESS)
-      fail("OpenCL: clCreateBuffer for the SPH ", what, " (", bytes, " bytes) failed with ", cl_error_name(err), " (",
-           err, ")");
+  size_t total = 0;
+  const char* particles = "lower max_particles (or tank_size: fewer wall particles)";
+  const char* cells_setting = "lower tank_size or raise support_radius (fewer grid cells)";
+  auto buffer = [&](ClBuffer& b, size_t bytes, const char* what, const char* setting) {
+    make_buffer(runtime, b, bytes, nullptr, what, setting, total, true);
   };
   const size_t n = d.capacity;
-  buffer(d.pos, n * 16, "positions");
-  buffer(d.vel, n * 16, "velocities");
-  buffer(d.accel, n * 16, "accelerations");
-  buffer(d.dens, n * 4, "densities");
-  buffer(d.cell_of, n * 4, "particle cells");
-  buffer(d.rank, n * 4, "cell ranks");
-  buffer(d.sorted, n * 4, "sorted particles");
-  buffer(d.cell_count, size_t(d.cells) * 4, "cell counts");
-  buffer(d.cell_start, (size_t(d.cells) + 1) * 4, "cell starts");
-  buffer(d.max_bits, 8, "speed bound");
-  buffer(d.nodes, std::max<size_t>(config_.max_particles, 1) * sizeof(Node), "render nodes");
-  nodes_buffer_ = d.nodes.m;
-  upload_particles(runtime.queue(), d.pos.m, d.vel.m, 0, walls, std::vector<glm::vec3>(walls.size(), glm::vec3(0)));
+  buffer(d.pos, n * 16, "SPH positions", particles);
+  buffer(d.vel, n * 16, "SPH velocities", particles);
+  buffer(d.accel, n * 16, "SPH accelerations", particles);
+  buffer(d.dens, n * 4, "SPH densities", particles);
+  buffer(d.cell_of, n * 4, "SPH particle cells", particles);
+  buffer(d.rank, n * 4, "SPH cell ranks", particles);
+  buffer(d.sorted, n * 4, "SPH sorted particles", particles);
+  buffer(d.cell_count, size_t(d.cells) * 4, "SPH cell counts", cells_setting);
+  buffer(d.cell_start, (size_t(d.cells) + 1) * 4, "SPH cell starts", cells_setting);
+  buffer(d.max_bits, 8, "SPH speed bound", "(a fixed size)");
+  buffer(d.nodes, std::max<size_t>(config_.max_particles, 1) * sizeof(Node), "SPH render nodes", particles);
+  nodes_buffer_ = d.nodes.h;
+  upload_particles(runtime.queue(), d.pos.h, d.vel.h, 0, walls, std::vector<glm::vec3>(walls.size(), glm::vec3(0)));
   reset();
 }
 
@@ -365,13 +335,10 @@ SphTank::~SphTank() = default;
 
 namespace {
 
-size_t rounded(size_t n) { return (n + kGroup - 1) / kGroup * kGroup; }
-
-void launch(cl_command_queue q, cl_kernel k, size_t items, const char* name, size_t local = 0)
+void launch(ClRuntime& rt, cl_kernel k, size_t items, const char* name, size_t local = 0)
 {
-  if (items == 0) return;
-  size_t global = local ? (items + local - 1) / local * local : rounded(items);
-  cl_check(clEnqueueNDRangeKernel(q, k, 1, nullptr, &global, local ? &local : nullptr, 0, nullptr, nullptr), name);
+  if (local) enqueue_1d(rt, k, items, local, name);
+  else enqueue_1d_rounded(rt, k, items, kGroup, name);
 }
 
 }  // namespace
@@ -381,7 +348,7 @@ void SphTank::reset()
   std::vector<glm::vec3> x = block_lattice(config_);
   emitted_ = 0;
   block_count_ = uint32_t(x.size());
-  upload_particles(runtime_.queue(), dev_->pos.m, dev_->vel.m, boundary_count_, x,
+  upload_particles(runtime_.queue(), dev_->pos.h, dev_->vel.h, boundary_count_, x,
                    std::vector<glm::vec3>(x.size(), glm::vec3(0)));
   count_ = block_count_;
   time_ = 0;
@@ -390,9 +357,9 @@ void SphTank::reset()
   last_max_speed_ = 0;
   emit_until(0);
   cl_uint boundary = boundary_count_, count = count_;
-  set_args(dev_->write_nodes.k, "sph_write_nodes", boundary, count, dev_->pos.m, config_.render_radius,
-           config_.render_strength, dev_->nodes.m);
-  launch(runtime_.queue(), dev_->write_nodes.k, count_, "sph_write_nodes");
+  set_args(dev_->write_nodes.h, "sph_write_nodes", boundary, count, dev_->pos.h, config_.render_radius,
+           config_.render_strength, dev_->nodes.h);
+  launch(runtime_, dev_->write_nodes.h, count_, "sph_write_nodes");
   cl_check(clFinish(runtime_.queue()), "clFinish(SPH reset)");
 }
 
@@ -406,14 +373,14 @@ void SphTank::set_fluid(const std::vector<glm::vec3>& x, const std::vector<glm::
         glm::any(glm::greaterThan(x[i], config_.tank_size)))
       fail("SphTank::set_fluid: particle ", i, " at [", x[i].x, ", ", x[i].y, ", ", x[i].z,
            "] is not finite or outside the tank");
-  upload_particles(runtime_.queue(), dev_->pos.m, dev_->vel.m, boundary_count_, x, v);
+  upload_particles(runtime_.queue(), dev_->pos.h, dev_->vel.h, boundary_count_, x, v);
   count_ = uint32_t(x.size());
   block_count_ = count_;
   emitted_ = config_.max_particles - block_count_;  // the source is done
   cl_uint boundary = boundary_count_, count = count_;
-  set_args(dev_->write_nodes.k, "sph_write_nodes", boundary, count, dev_->pos.m, config_.render_radius,
-           config_.render_strength, dev_->nodes.m);
-  launch(runtime_.queue(), dev_->write_nodes.k, count_, "sph_write_nodes");
+  set_args(dev_->write_nodes.h, "sph_write_nodes", boundary, count, dev_->pos.h, config_.render_radius,
+           config_.render_strength, dev_->nodes.h);
+  launch(runtime_, dev_->write_nodes.h, count_, "sph_write_nodes");
 }
 
 void SphTank::emit_until(double t)
@@ -431,7 +398,7 @@ void SphTank::emit_until(double t)
     v.push_back(config_.source_velocity);
   }
   for (glm::vec3& p : x) p = glm::clamp(p, glm::vec3(0), config_.tank_size);
-  upload_particles(runtime_.queue(), dev_->pos.m, dev_->vel.m, boundary_count_ + count_, x, v);
+  upload_particles(runtime_.queue(), dev_->pos.h, dev_->vel.h, boundary_count_ + count_, x, v);
   emitted_ += uint32_t(x.size());
   count_ += uint32_t(x.size());
 }
@@ -442,26 +409,26 @@ void SphTank::refresh_forces(float* max_speed, float* max_accel)
   cl_command_queue q = runtime_.queue();
   sph32::SphParams p = sph_params<sph32::SphParams>(config_, mass_, boundary_count_, count_);
   const cl_uint zero = 0;
-  cl_check(clEnqueueFillBuffer(q, d.cell_count.m, &zero, 4, 0, size_t(d.cells) * 4, 0, nullptr, nullptr),
+  cl_check(clEnqueueFillBuffer(q, d.cell_count.h, &zero, 4, 0, size_t(d.cells) * 4, 0, nullptr, nullptr),
            "clEnqueueFillBuffer(SPH cell counts)");
-  set_args(d.count_cells.k, "sph_count_cells", p, d.pos.m, d.cell_count.m, d.cell_of.m, d.rank.m);
-  launch(q, d.count_cells.k, p.count, "sph_count_cells");  // wall and fluid
+  set_args(d.count_cells.h, "sph_count_cells", p, d.pos.h, d.cell_count.h, d.cell_of.h, d.rank.h);
+  launch(runtime_, d.count_cells.h, p.count, "sph_count_cells");  // wall and fluid
   cl_uint cells = d.cells;
-  set_args(d.scan_cells.k, "sph_scan_cells", d.cell_count.m, d.cell_start.m, cells);
-  launch(q, d.scan_cells.k, d.scan_group, "sph_scan_cells", d.scan_group);
-  set_args(d.fill_cells.k, "sph_fill_cells", p, d.cell_of.m, d.rank.m, d.cell_start.m, d.sorted.m);
-  launch(q, d.fill_cells.k, p.count, "sph_fill_cells");
-  set_args(d.sort_cells.k, "sph_sort_cells", d.cell_start.m, d.sorted.m, cells);
-  launch(q, d.sort_cells.k, d.cells, "sph_sort_cells");
-  set_args(d.density.k, "sph_density", p, d.pos.m, d.cell_start.m, d.sorted.m, d.dens.m);
-  launch(q, d.density.k, count_, "sph_density");
-  cl_check(clEnqueueFillBuffer(q, d.max_bits.m, &zero, 4, 0, 8, 0, nullptr, nullptr),
+  set_args(d.scan_cells.h, "sph_scan_cells", d.cell_count.h, d.cell_start.h, cells);
+  launch(runtime_, d.scan_cells.h, d.scan_group, "sph_scan_cells", d.scan_group);
+  set_args(d.fill_cells.h, "sph_fill_cells", p, d.cell_of.h, d.rank.h, d.cell_start.h, d.sorted.h);
+  launch(runtime_, d.fill_cells.h, p.count, "sph_fill_cells");
+  set_args(d.sort_cells.h, "sph_sort_cells", d.cell_start.h, d.sorted.h, cells);
+  launch(runtime_, d.sort_cells.h, d.cells, "sph_sort_cells");
+  set_args(d.density.h, "sph_density", p, d.pos.h, d.cell_start.h, d.sorted.h, d.dens.h);
+  launch(runtime_, d.density.h, count_, "sph_density");
+  cl_check(clEnqueueFillBuffer(q, d.max_bits.h, &zero, 4, 0, 8, 0, nullptr, nullptr),
            "clEnqueueFillBuffer(SPH speed bound)");
-  set_args(d.forces.k, "sph_forces", p, d.pos.m, d.vel.m, d.dens.m, d.cell_start.m, d.sorted.m, d.accel.m,
-           d.max_bits.m);
-  launch(q, d.forces.k, count_, "sph_forces");
+  set_args(d.forces.h, "sph_forces", p, d.pos.h, d.vel.h, d.dens.h, d.cell_start.h, d.sorted.h, d.accel.h,
+           d.max_bits.h);
+  launch(runtime_, d.forces.h, count_, "sph_forces");
   cl_uint bits[2] = {0, 0};
-  cl_check(clEnqueueReadBuffer(q, d.max_bits.m, CL_TRUE, 0, 8, bits, 0, nullptr, nullptr),
+  cl_check(clEnqueueReadBuffer(q, d.max_bits.h, CL_TRUE, 0, 8, bits, 0, nullptr, nullptr),
            "clEnqueueReadBuffer(SPH speed bound)");
   std::memcpy(max_speed, &bits[0], 4);
   std::memcpy(max_accel, &bits[1], 4);
@@ -470,7 +437,6 @@ void SphTank::refresh_forces(float* max_speed, float* max_accel)
 double SphTank::substep(double remaining)
 {
   Device& d = *dev_;
-  cl_command_queue q = runtime_.queue();
   sph32::SphParams p = sph_params<sph32::SphParams>(config_, mass_, boundary_count_, count_);
   float vmax = 0, amax = 0;
   refresh_forces(&vmax, &amax);
@@ -486,8 +452,8 @@ double SphTank::substep(double remaining)
   if (config_.viscosity > 0) limit = std::min(limit, 0.125 * h * h * config_.rest_density / config_.viscosity);
   double dt = remaining / std::ceil(remaining / limit * (1 - 1e-9));
   float dtf = float(dt);
-  set_args(d.integrate.k, "sph_integrate", p, dtf, d.pos.m, d.vel.m, d.accel.m);
-  launch(q, d.integrate.k, count_, "sph_integrate");
+  set_args(d.integrate.h, "sph_integrate", p, dtf, d.pos.h, d.vel.h, d.accel.h);
+  launch(runtime_, d.integrate.h, count_, "sph_integrate");
   time_ += dt;
   ++substeps_;
   last_dt_ = dt;
@@ -510,9 +476,9 @@ void SphTank::step(int n)
     }
   }
   cl_uint boundary = boundary_count_, count = count_;
-  set_args(dev_->write_nodes.k, "sph_write_nodes", boundary, count, dev_->pos.m, config_.render_radius,
-           config_.render_strength, dev_->nodes.m);
-  launch(runtime_.queue(), dev_->write_nodes.k, count_, "sph_write_nodes");
+  set_args(dev_->write_nodes.h, "sph_write_nodes", boundary, count, dev_->pos.h, config_.render_radius,
+           config_.render_strength, dev_->nodes.h);
+  launch(runtime_, dev_->write_nodes.h, count_, "sph_write_nodes");
 }
 
 namespace {
@@ -537,13 +503,13 @@ std::vector<glm::vec3> read_vec3(cl_command_queue q, cl_mem m, uint32_t first, u
 
 std::vector<glm::vec3> SphTank::positions()
 {
-  return read_vec3(runtime_.queue(), dev_->pos.m, boundary_count_, count_, "clEnqueueReadBuffer(SPH positions)",
+  return read_vec3(runtime_.queue(), dev_->pos.h, boundary_count_, count_, "clEnqueueReadBuffer(SPH positions)",
                    nullptr);
 }
 
 std::vector<glm::vec3> SphTank::velocities()
 {
-  return read_vec3(runtime_.queue(), dev_->vel.m, boundary_count_, count_, "clEnqueueReadBuffer(SPH velocities)",
+  return read_vec3(runtime_.queue(), dev_->vel.h, boundary_count_, count_, "clEnqueueReadBuffer(SPH velocities)",
                    nullptr);
 }
 
@@ -553,7 +519,7 @@ std::vector<float> SphTank::densities()
   refresh_forces(&vmax, &amax);
   std::vector<float> rho(count_);
   if (count_)
-    cl_check(clEnqueueReadBuffer(runtime_.queue(), dev_->dens.m, CL_TRUE, size_t(boundary_count_) * 4,
+    cl_check(clEnqueueReadBuffer(runtime_.queue(), dev_->dens.h, CL_TRUE, size_t(boundary_count_) * 4,
                                  size_t(count_) * 4, rho.data(), 0, nullptr, nullptr),
              "clEnqueueReadBuffer(SPH densities)");
   return rho;
@@ -563,7 +529,7 @@ std::vector<glm::vec3> SphTank::accelerations()
 {
   float vmax = 0, amax = 0;
   refresh_forces(&vmax, &amax);
-  return read_vec3(runtime_.queue(), dev_->accel.m, boundary_count_, count_, "clEnqueueReadBuffer(SPH accelerations)",
+  return read_vec3(runtime_.queue(), dev_->accel.h, boundary_count_, count_, "clEnqueueReadBuffer(SPH accelerations)",
                    nullptr);
 }
 
@@ -576,7 +542,7 @@ SimStats SphTank::stats()
   s.last_dt = last_dt_;
   std::vector<float> rho = densities();  // refreshes the grid, densities and surface indicator
   std::vector<float> surface;
-  read_vec3(runtime_.queue(), dev_->accel.m, boundary_count_, count_, "clEnqueueReadBuffer(SPH surface indicator)",
+  read_vec3(runtime_.queue(), dev_->accel.h, boundary_count_, count_, "clEnqueueReadBuffer(SPH surface indicator)",
             &surface);
   std::vector<glm::vec3> x = positions(), v = velocities();
   if (count_ == 0) return s;

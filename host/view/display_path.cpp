@@ -87,46 +87,38 @@ class PixelBufferTexture : public FrameTexture {
 class GlInteropTexture : public FrameTexture {
  public:
   explicit GlInteropTexture(ClRuntime& runtime) : runtime_(runtime) {}
-  ~GlInteropTexture() override { release_image(); }
 
   RenderStats render(DeviceRenderer& renderer, const FrameSetup& frame) override
   {
     const RenderParams& p = frame.params;
-    if (resize(p.width, p.height) || !image_) {
-      release_image();
-      cl_int err = CL_SUCCESS;
-      image_ = clCreateFromGLTexture(runtime_.context(), CL_MEM_WRITE_ONLY, GL_TEXTURE_2D, 0, texture_, &err);
-      cl_check(err, "clCreateFromGLTexture");
+    if (resize(p.width, p.height) || !image_.h) {
+      image_.reset();
+      image_ = make_image_from_gl_texture(runtime_, CL_MEM_WRITE_ONLY, GL_TEXTURE_2D, texture_);
     }
     // GL is done with the texture before OpenCL takes it, and OpenCL before GL draws it.
     glFinish();
-    cl_check(clEnqueueAcquireGLObjects(runtime_.queue(), 1, &image_, 0, nullptr, nullptr),
+    cl_check(clEnqueueAcquireGLObjects(runtime_.queue(), 1, &image_.h, 0, nullptr, nullptr),
              "clEnqueueAcquireGLObjects");
     RenderStats stats;
     try {
       RenderOutputs outputs;
       outputs.read_pixels = false;  // the frame stays on the device
-      outputs.gl_image = image_;
+      outputs.gl_image = image_.h;
       stats = renderer.render(frame, outputs).stats;
     } catch (...) {
-      clEnqueueReleaseGLObjects(runtime_.queue(), 1, &image_, 0, nullptr, nullptr);
+      clEnqueueReleaseGLObjects(runtime_.queue(), 1, &image_.h, 0, nullptr, nullptr);
       clFinish(runtime_.queue());
       throw;
     }
-    cl_check(clEnqueueReleaseGLObjects(runtime_.queue(), 1, &image_, 0, nullptr, nullptr),
+    cl_check(clEnqueueReleaseGLObjects(runtime_.queue(), 1, &image_.h, 0, nullptr, nullptr),
              "clEnqueueReleaseGLObjects");
     cl_check(clFinish(runtime_.queue()), "clFinish");
     return stats;
   }
 
  private:
-  void release_image()
-  {
-    if (image_) clReleaseMemObject(image_);
-    image_ = nullptr;
-  }
   ClRuntime& runtime_;
-  cl_mem image_ = nullptr;
+  ClBuffer image_;
 };
 
 }  // namespace
