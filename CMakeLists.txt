@@ -85,7 +85,14 @@ add_library(blobcast_core_objects OBJECT
   host/io/bitmap_font.cpp
   host/scene/scene_writer.cpp
   host/io/ply_file.cpp
+  host/io/read_file.cpp
+  host/io/gzip.cpp
   host/io/particle_reader.cpp
+  host/io/particles/particle_checks.cpp
+  host/io/particles/vtk.cpp
+  host/io/particles/bgeo.cpp
+  host/io/particles/ply.cpp
+  host/io/particles/csv_xyz.cpp
   host/scene/camera_framing.cpp
   # The judges of correctness (render --reference; the tests, bench tradeoff): the independent
   # judge and the double render, in a layer of their own above render.

@@ -7,7 +7,6 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <memory>
 #include <iostream>
@@ -23,6 +22,7 @@
 #include "core/module_loader.h"
 #include "io/image_output.h"
 #include "io/particle_reader.h"
+#include "io/read_file.h"
 #include "render/frame_sequence.h"
 #include "render/ambient_render.h"
 #include "render/frame_setup.h"
@@ -182,9 +182,7 @@ int render_sequence(const SequenceRequest& q)
     pattern = q.particles_path;
     check_frame_pattern(pattern, "--particles");
   } else {
-    std::ifstream in(q.scene_path, std::ios::binary);
-    if (!in) fail(q.scene_path, ": cannot open the scene file");
-    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::string text = read_file(q.scene_path, "scene file");
     scene_doc = nlohmann::json::parse(text, nullptr, false);
     if (scene_doc.is_discarded()) parse_scene(text, q.scene_path);  // throws the parser's message
     if (!scene_doc.is_object() || !scene_doc.contains("nodes_file") || !scene_doc["nodes_file"].is_object() ||

@@ -6,6 +6,8 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "io/read_file.h"
+
 namespace bc {
 
 const std::map<std::string, std::string>& embedded_kernel_files();  // generated at build time
@@ -50,15 +52,6 @@ std::filesystem::path cache_dir()
   return {};
 }
 
-std::string read_file(const std::filesystem::path& p)
-{
-  std::ifstream in(p, std::ios::binary);
-  if (!in) return {};
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // Resolves #include "name" against the kernel files, each file once (headers are guarded
 // or meant to be included once) except ".inc" templates, expanded at every #include (e.g.
 // root_finders.inc, once per field source), with #line marks so build logs point at the right line.
@@ -96,7 +89,7 @@ std::string kernel_source(const std::string& main_file)
   if (const char* dir = std::getenv("BLOBCAST_KERNEL_DIR")) {
     for (auto& [name, text] : files) {
       std::filesystem::path p = std::filesystem::path(dir) / name;
-      if (std::filesystem::exists(p)) text = read_file(p);
+      if (std::filesystem::exists(p)) text = read_file(p.string(), "kernel source ($BLOBCAST_KERNEL_DIR)");
     }
   }
   std::vector<std::string> included;
@@ -222,7 +215,7 @@ cl_program ClRuntime::program(const std::string& main_file, const std::map<std::
   ClProgram prog;
   last_cached_ = false;
   if (!cached.empty()) {
-    std::string bin = read_file(cached);
+    std::string bin = read_file_if_present(cached.string()).value_or("");
     if (!bin.empty()) {
       const unsigned char* ptr = reinterpret_cast<const unsigned char*>(bin.data());
       size_t len = bin.size();

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <set>
 #include <stdexcept>
 
@@ -12,6 +11,7 @@
 #include "core/error.h"
 #include "core/shared_types_host.h"
 #include "io/particle_reader.h"
+#include "io/read_file.h"
 #include "scene/camera_framing.h"
 #include "scene/node_array.h"
 
@@ -474,24 +474,6 @@ Scene particle_scene(const ParticleSet& particles, std::optional<double> radius,
   return s;
 }
 
-Scene load_scene(const std::string& path)
-{
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, ": cannot open the scene file");
-  // Straight into the string when the size is known (a large scene is read once, not copied);
-  // then, and for pipes, in chunks to the end.
-  std::string text;
-  std::error_code ec;
-  if (auto size = std::filesystem::file_size(path, ec); !ec && size > 0) {
-    text.resize(size);
-    in.read(text.data(), static_cast<std::streamsize>(size));
-    text.resize(static_cast<size_t>(in.gcount()));
-  }
-  std::vector<char> chunk(1 << 16);
-  while (in && (in.read(chunk.data(), static_cast<std::streamsize>(chunk.size())) || in.gcount() > 0))
-    text.append(chunk.data(), static_cast<size_t>(in.gcount()));
-  if (in.bad()) fail(path, ": read error");
-  return parse_scene(text, path);
-}
+Scene load_scene(const std::string& path) { return parse_scene(read_file(path, "scene file"), path); }
 
 }  // namespace bc

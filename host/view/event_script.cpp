@@ -3,10 +3,10 @@
 #include <cctype>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "core/error.h"
+#include "io/read_file.h"
 
 namespace bc {
 namespace {
@@ -116,11 +116,7 @@ std::string event_script_text(const std::string& file_or_text)
 {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file_or_text, ec)) return file_or_text;
-  std::ifstream in(file_or_text, std::ios::binary);
-  if (!in) fail("--events ", file_or_text, ": cannot open the file");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return read_file(file_or_text, "event script");
 }
 
 void apply_event(const ScriptedEvent& e, ViewController& c)

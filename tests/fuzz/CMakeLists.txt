@@ -23,7 +23,14 @@ add_library(blobcast_parsers_fuzz STATIC
   ${CMAKE_SOURCE_DIR}/host/scene/scene.cpp
   ${CMAKE_SOURCE_DIR}/host/scene/node_array.cpp
   ${CMAKE_SOURCE_DIR}/host/scene/camera_framing.cpp
+  ${CMAKE_SOURCE_DIR}/host/io/read_file.cpp
+  ${CMAKE_SOURCE_DIR}/host/io/gzip.cpp
   ${CMAKE_SOURCE_DIR}/host/io/particle_reader.cpp
+  ${CMAKE_SOURCE_DIR}/host/io/particles/particle_checks.cpp
+  ${CMAKE_SOURCE_DIR}/host/io/particles/vtk.cpp
+  ${CMAKE_SOURCE_DIR}/host/io/particles/bgeo.cpp
+  ${CMAKE_SOURCE_DIR}/host/io/particles/ply.cpp
+  ${CMAKE_SOURCE_DIR}/host/io/particles/csv_xyz.cpp
   ${CMAKE_SOURCE_DIR}/host/io/ply_file.cpp
   ${CMAKE_SOURCE_DIR}/host/fit/triangle_mesh.cpp)
 target_include_directories(blobcast_parsers_fuzz PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/cl_kernels
