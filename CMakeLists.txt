@@ -88,6 +88,7 @@ add_library(blobcast_core_objects OBJECT
   host/io/read_file.cpp
   host/io/gzip.cpp
   host/io/particle_reader.cpp
+  host/io/mesh_reader.cpp
   host/io/particles/particle_checks.cpp
   host/io/particles/vtk.cpp
   host/io/particles/bgeo.cpp

@@ -1,20 +1,20 @@
 #pragma once
-// A triangle mesh as a fitting target: loading (OBJ, PLY), the checks that refuse meshes
-// the fitter cannot use, and the outward orientation the residuals rely on.
-#include <array>
-#include <cstdint>
+// A triangle mesh as a fitting target: the checks that refuse meshes the fitter cannot use,
+// and the outward orientation the residuals rely on. Reading OBJ and PLY files is io's
+// (io/mesh_reader.h); its names are fit's too.
+#include <cstddef>
 #include <string>
-#include <vector>
 
 #include <glm/glm.hpp>
 
+#include "io/mesh_reader.h"
+
 namespace bc::fit {
 
-struct TriangleMesh {
-  std::string source;  // file name, for messages
-  std::vector<glm::dvec3> vertices;
-  std::vector<std::array<uint32_t, 3>> triangles;
-};
+using bc::load_mesh;
+using bc::parse_obj;
+using bc::parse_ply_mesh;
+using bc::TriangleMesh;
 
 struct MeshSummary {
   size_t vertices = 0, triangles = 0;
@@ -26,12 +26,6 @@ struct MeshSummary {
   glm::dvec3 lo{0}, hi{0};       // bounding box
   double diagonal() const { return glm::length(hi - lo); }
 };
-
-// By extension: .obj (Wavefront: v and f records, polygons fanned) or .ply (vertex x y z,
-// face vertex_indices lists, polygons fanned; ASCII or binary, via io/ply_file.h).
-TriangleMesh load_mesh(const std::string& path);
-TriangleMesh parse_obj(const std::string& text, const std::string& source);
-TriangleMesh parse_ply_mesh(const std::string& data, const std::string& source);
 
 // Refuses an empty mesh, non-finite vertices, non-manifold or inconsistently oriented
 // edges and meshes that enclose no volume; drops zero-area triangles and turns the

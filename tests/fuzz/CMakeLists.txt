@@ -32,6 +32,7 @@ add_library(blobcast_parsers_fuzz STATIC
   ${CMAKE_SOURCE_DIR}/host/io/particles/ply.cpp
   ${CMAKE_SOURCE_DIR}/host/io/particles/csv_xyz.cpp
   ${CMAKE_SOURCE_DIR}/host/io/ply_file.cpp
+  ${CMAKE_SOURCE_DIR}/host/io/mesh_reader.cpp
   ${CMAKE_SOURCE_DIR}/host/fit/triangle_mesh.cpp)
 target_include_directories(blobcast_parsers_fuzz PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/cl_kernels
                                                         ${GLM_INCLUDE_DIR})
