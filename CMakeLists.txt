@@ -65,6 +65,7 @@ add_custom_command(
 add_library(blobcast_core_objects OBJECT
   host/core/shared_types_check.cpp
   host/core/module_loader.cpp
+  host/core/srgb_encoding.cpp
   host/scene/scene.cpp
   host/scene/node_array.cpp
   host/cl/cl_runtime.cpp
@@ -73,7 +74,6 @@ add_library(blobcast_core_objects OBJECT
   host/render/renderer.cpp
   host/render/device_binning.cpp
   host/render/node_colors.cpp
-  host/render/srgb_encoding.cpp
   host/render/sph_volumes.cpp
   host/render/ambient_grid.cpp
   host/render/ambient_render.cpp

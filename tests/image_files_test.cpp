@@ -16,6 +16,7 @@
 #include <filesystem>
 
 #include "cli_runner.h"
+#include "core/srgb_encoding.h"
 #include "io/image_output.h"
 #include "io/png_file.h"
 #include "scene/scene.h"

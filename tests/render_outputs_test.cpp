@@ -12,7 +12,7 @@
 #include "cli_runner.h"
 #include "io/image_output.h"
 #include "cl/cl_objects.h"
-#include "render/srgb_encoding.h"
+#include "core/srgb_encoding.h"
 #include "scene/scene_writer.h"
 #include "test_support.h"
 

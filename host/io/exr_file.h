@@ -2,7 +2,7 @@
 // The render's EXR (every AOV as a float channel) through OpenEXR directly, written on all cores.
 #include <string>
 
-#include "render/renderer.h"
+#include "core/rendered_image.h"
 
 namespace bc {
 

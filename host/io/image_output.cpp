@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "core/module_loader.h"
+#include "core/srgb_encoding.h"
 #include "io/atomic_file.h"
 #include "io/oiio_image_module.h"
 #include "io/png_file.h"

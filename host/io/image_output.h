@@ -5,7 +5,7 @@
 #include <string>
 
 #include "io/exr_file.h"
-#include "render/renderer.h"
+#include "core/rendered_image.h"
 
 namespace bc {
 

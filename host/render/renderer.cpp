@@ -8,8 +8,8 @@
 #include <thread>
 
 #include "render/ambient_render.h"
+#include "core/srgb_encoding.h"
 #include "render/device_binning.h"
-#include "render/srgb_encoding.h"
 
 namespace bc {
 namespace {
@@ -45,20 +45,6 @@ RenderStats summarize(const std::vector<PixelResult>& pixels)
     s.mean_iterations = iters / s.rays;
   }
   return s;
-}
-
-std::vector<uint8_t> rgba8_of(const RenderedImage& img)
-{
-  std::vector<uint8_t> bytes(img.pixels.size() * 4);
-  const Srgb8Table& table = srgb8_table();
-  for (size_t k = 0; k < img.pixels.size(); ++k) {
-    const float4& c = img.pixels[k].rgba;
-    bytes[4 * k + 0] = srgb8(c.x, table);
-    bytes[4 * k + 1] = srgb8(c.y, table);
-    bytes[4 * k + 2] = srgb8(c.z, table);
-    bytes[4 * k + 3] = 255;  // opaque: the image shows the background
-  }
-  return bytes;
 }
 
 RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& outputs)

@@ -6,32 +6,10 @@
 #include <vector>
 
 #include "cl/cl_runtime.h"
+#include "core/rendered_image.h"
 #include "render/frame_setup.h"
 
 namespace bc {
-
-struct RenderStats {
-  double binning_seconds = 0;
-  bool device_binning = false;  // the lists were built on the device (binning_seconds is its time)
-  double kernel_seconds = 0;  // uploads, render and read-back, build and binning excluded
-  double build_seconds = 0;
-  size_t rays = 0, hits = 0, newton_hits = 0, interval_hits = 0, unresolved = 0;
-  size_t fell_back = 0, streamed = 0;
-  size_t uncertified = 0;  // rays that skipped a segment at hit_tolerance the bounds could not exclude
-  double mean_evaluations = 0, mean_iterations = 0;
-  size_t tile_entries = 0;
-  uint32_t longest_list = 0;
-  // render.k_largest > 0 (render/ambient_render.h): the grid's build, or its count pass alone
-  // when no cell needed it, and its line for the log ("" when k_largest = 0).
-  double ambient_build_seconds = 0;
-  std::string ambient_summary;
-};
-
-struct RenderedImage {
-  int width = 0, height = 0;
-  std::vector<PixelResult> pixels;  // row-major, j from the top
-  RenderStats stats;
-};
 
 // Counts statuses, fallbacks and evaluations.
 RenderStats summarize(const std::vector<PixelResult>& pixels);
@@ -73,8 +51,5 @@ struct ReferenceImage {
 };
 ReferenceImage render_reference(const FrameSetup& frame, Precision precision, bool brute_force = true,
                                 int threads = 2);
-
-// The 8-bit sRGB RGBA bytes of an image's shaded colours, as the PNG writer and pack_rgba8.
-std::vector<uint8_t> rgba8_of(const RenderedImage& image);
 
 }  // namespace bc

@@ -5,7 +5,10 @@
 #include <cstdint>
 #include <cstring>
 
+#include <vector>
+
 #include "core/ray_math_cpu.h"
+#include "core/rendered_image.h"
 
 namespace bc {
 
@@ -34,5 +37,8 @@ inline uint8_t srgb8(float linear, const Srgb8Table& table = srgb8_table())
   while (code < BC_SRGB8_BOUNDARIES && table.boundary[code] <= linear) ++code;
   return static_cast<uint8_t>(code);
 }
+
+// The 8-bit sRGB RGBA bytes of an image's shaded colours, as the PNG writer and pack_rgba8.
+std::vector<uint8_t> rgba8_of(const RenderedImage& image);
 
 }  // namespace bc
