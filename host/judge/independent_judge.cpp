@@ -4,11 +4,11 @@
 #include <cmath>
 #include <functional>
 #include <limits>
-#include <thread>
 
 #include <glm/glm.hpp>
 
 #include "core/error.h"
+#include "core/parallel_rows.h"
 #include "core/shared_types_host.h"
 
 // The kernel profiles, and nothing else of the device code, in double.
@@ -248,13 +248,7 @@ FirstHits judge_first_hits(const Scene& scene, double threshold, const JudgeSett
     out.undecided[pixel] = judge.undecided() || judge.touched();
   };
 
-  int threads = std::max(1, settings.threads);
-  std::vector<std::thread> pool;
-  for (int w = 0; w < threads; ++w)
-    pool.emplace_back([&, w] {
-      for (size_t k = static_cast<size_t>(w); k < pixels; k += static_cast<size_t>(threads)) judge_ray(k);
-    });
-  for (std::thread& t : pool) t.join();
+  parallel_rows(pixels, settings.threads, judge_ray);
   for (size_t k = 0; k < pixels; ++k) {
     out.hits += out.hit[k];
     out.undecided_count += out.undecided[k];

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <thread>
 
 #include "core/error.h"
+#include "core/parallel_rows.h"
 
 namespace bc {
 namespace {
@@ -95,23 +95,18 @@ ReferenceImage render_ambient_reference(const FrameSetup& fs, const AmbientGrid&
   ref.image.pixels.resize(pixels);
   ref.depth.resize(pixels);
   auto t0 = Clock::now();
-  auto work = [&](int first_row, int step) {
-    for (int j = first_row; j < p.height; j += step)
-      for (int i = 0; i < p.width; ++i) {
-        cpu32::vec3r dir = cpu32::camera_ray(&p, i, j);
-        cpu32::RayResult r = cpu32::ambient_trace_ray(&p, &grid.info, fs.nodes.data(), grid.cell_offset.data(),
-                                                      grid.cell_nodes.data(), grid.cell_slot.data(),
-                                                      grid.corners.data(), dir);
-        size_t k = size_t(j) * p.width + i;
-        ref.image.pixels[k] = cpu32::pixel_result(r, cpu32::shade(&p, r, dir));
-        ref.depth[k] = r.t;
-      }
-  };
-  threads = std::max(1, threads);
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t, threads);
-  work(0, threads);
-  for (auto& th : pool) th.join();
+  parallel_rows(static_cast<size_t>(p.height), threads, [&](size_t row) {
+    const int j = static_cast<int>(row);
+    for (int i = 0; i < p.width; ++i) {
+      cpu32::vec3r dir = cpu32::camera_ray(&p, i, j);
+      cpu32::RayResult r = cpu32::ambient_trace_ray(&p, &grid.info, fs.nodes.data(), grid.cell_offset.data(),
+                                                    grid.cell_nodes.data(), grid.cell_slot.data(),
+                                                    grid.corners.data(), dir);
+      size_t k = size_t(j) * p.width + i;
+      ref.image.pixels[k] = cpu32::pixel_result(r, cpu32::shade(&p, r, dir));
+      ref.depth[k] = r.t;
+    }
+  });
   ref.image.stats = summarize(ref.image.pixels);
   ref.image.stats.kernel_seconds = seconds_since(t0);
   return ref;

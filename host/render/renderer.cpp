@@ -5,9 +5,9 @@
 #include <cstdlib>
 #include <cstring>
 #include <numeric>
-#include <thread>
 
 #include "render/ambient_render.h"
+#include "core/parallel_rows.h"
 #include "core/srgb_encoding.h"
 #include "render/device_binning.h"
 
@@ -211,45 +211,40 @@ ReferenceImage render_reference(const FrameSetup& fs, Precision precision, bool 
   const bool colored = !fs.node_colors.empty();
 
   auto t0 = Clock::now();
-  auto work = [&](int first_row, int step) {
-    for (int j = first_row; j < p.height; j += step)
-      for (int i = 0; i < p.width; ++i) {
-        const uint32_t* list = all.data();
-        uint32_t count = static_cast<uint32_t>(all.size());
-        if (!brute_force) {
-          size_t tile = static_cast<size_t>(j / p.tile_size) * p.tiles_x + i / p.tile_size;
-          list = bins.node_index.data() + bins.offset[tile];
-          count = bins.offset[tile + 1] - bins.offset[tile];
-        }
-        size_t k = static_cast<size_t>(j) * p.width + i;
-        PixelResult& px = ref.image.pixels[k];
-        auto fill = [&](const auto& r, const auto& color) {
-          px = pixel_result(r, color);  // cpu32:: or cpu64::, found by argument-dependent lookup
-          ref.depth[k] = r.t;
-        };
-        // The surface colour: the material's, or the nodes' blend at the hit (node_color.h).
-        if (precision == Precision::Double) {
-          cpu64::vec3r dir = cpu64::camera_ray(&p, i, j);
-          cpu64::RayResult r = cpu64::trace_ray(&p, fs.nodes64.data(), list, count, dir);
-          cpu64::vec3r base(p.base_color.x, p.base_color.y, p.base_color.z);
-          if (colored && is_hit_status(static_cast<uint32_t>(r.status)))
-            base = cpu64::node_color_at(&p, fs.nodes64.data(), fs.node_colors.data(), list, count, r.t * dir, base);
-          fill(r, cpu64::shade_surface(&p, r, dir, base));
-        } else {
-          cpu32::vec3r dir = cpu32::camera_ray(&p, i, j);
-          cpu32::RayResult r = cpu32::trace_ray(&p, fs.nodes.data(), list, count, dir);
-          cpu32::vec3r base(p.base_color.x, p.base_color.y, p.base_color.z);
-          if (colored && is_hit_status(static_cast<uint32_t>(r.status)))
-            base = cpu32::node_color_at(&p, fs.nodes.data(), fs.node_colors.data(), list, count, r.t * dir, base);
-          fill(r, cpu32::shade_surface(&p, r, dir, base));
-        }
+  parallel_rows(static_cast<size_t>(p.height), threads, [&](size_t row) {
+    const int j = static_cast<int>(row);
+    for (int i = 0; i < p.width; ++i) {
+      const uint32_t* list = all.data();
+      uint32_t count = static_cast<uint32_t>(all.size());
+      if (!brute_force) {
+        size_t tile = static_cast<size_t>(j / p.tile_size) * p.tiles_x + i / p.tile_size;
+        list = bins.node_index.data() + bins.offset[tile];
+        count = bins.offset[tile + 1] - bins.offset[tile];
       }
-  };
-  threads = std::max(1, threads);
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t, threads);
-  work(0, threads);
-  for (auto& th : pool) th.join();
+      size_t k = static_cast<size_t>(j) * p.width + i;
+      PixelResult& px = ref.image.pixels[k];
+      auto fill = [&](const auto& r, const auto& color) {
+        px = pixel_result(r, color);  // cpu32:: or cpu64::, found by argument-dependent lookup
+        ref.depth[k] = r.t;
+      };
+      // The surface colour: the material's, or the nodes' blend at the hit (node_color.h).
+      if (precision == Precision::Double) {
+        cpu64::vec3r dir = cpu64::camera_ray(&p, i, j);
+        cpu64::RayResult r = cpu64::trace_ray(&p, fs.nodes64.data(), list, count, dir);
+        cpu64::vec3r base(p.base_color.x, p.base_color.y, p.base_color.z);
+        if (colored && is_hit_status(static_cast<uint32_t>(r.status)))
+          base = cpu64::node_color_at(&p, fs.nodes64.data(), fs.node_colors.data(), list, count, r.t * dir, base);
+        fill(r, cpu64::shade_surface(&p, r, dir, base));
+      } else {
+        cpu32::vec3r dir = cpu32::camera_ray(&p, i, j);
+        cpu32::RayResult r = cpu32::trace_ray(&p, fs.nodes.data(), list, count, dir);
+        cpu32::vec3r base(p.base_color.x, p.base_color.y, p.base_color.z);
+        if (colored && is_hit_status(static_cast<uint32_t>(r.status)))
+          base = cpu32::node_color_at(&p, fs.nodes.data(), fs.node_colors.data(), list, count, r.t * dir, base);
+        fill(r, cpu32::shade_surface(&p, r, dir, base));
+      }
+    }
+  });
   ref.image.stats = summarize(ref.image.pixels);
   ref.image.stats.kernel_seconds = seconds_since(t0);
   ref.image.stats.binning_seconds = fs.binning_seconds;
