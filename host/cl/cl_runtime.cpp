@@ -14,25 +14,21 @@ const std::map<std::string, std::string>& embedded_kernel_files();  // generated
 
 namespace {
 
-std::string platform_string(cl_platform_id p, cl_platform_info what)
+// A string property through clGetPlatformInfo or clGetDeviceInfo (size query, then the value).
+template <typename Id, typename Info>
+std::string info_string(cl_int (*get)(Id, Info, size_t, void*, size_t*), Id id, Info what)
 {
   size_t n = 0;
-  clGetPlatformInfo(p, what, 0, nullptr, &n);
+  get(id, what, 0, nullptr, &n);
   std::string s(n, '\0');
-  clGetPlatformInfo(p, what, n, s.data(), nullptr);
+  get(id, what, n, s.data(), nullptr);
   while (!s.empty() && s.back() == '\0') s.pop_back();
   return s;
 }
 
-std::string device_string(cl_device_id d, cl_device_info what)
-{
-  size_t n = 0;
-  clGetDeviceInfo(d, what, 0, nullptr, &n);
-  std::string s(n, '\0');
-  clGetDeviceInfo(d, what, n, s.data(), nullptr);
-  while (!s.empty() && s.back() == '\0') s.pop_back();
-  return s;
-}
+std::string platform_string(cl_platform_id p, cl_platform_info what) { return info_string(clGetPlatformInfo, p, what); }
+
+std::string device_string(cl_device_id d, cl_device_info what) { return info_string(clGetDeviceInfo, d, what); }
 
 const char* kNoPlatformHelp =
     "no OpenCL platform found. Install one, e.g. PoCL for the CPU: "
