@@ -1,0 +1,74 @@
+// io/read_file.h: whole files, pipes, and the messages every reader shares.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "core/error.h"
+#include "io/read_file.h"
+
+namespace bc::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path fresh_dir(const char* name)
+{
+  fs::path d = fs::path(BLOBCAST_TEST_OUTPUT_DIR) / "read_file" / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string error_of(const std::string& path, uint64_t max_bytes = UINT64_MAX)
+{
+  try {
+    read_file(path, "test file", max_bytes);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(ReadFile, ReturnsEveryByte)
+{
+  fs::path d = fresh_dir("bytes");
+  std::string bytes;
+  for (int i = 0; i < 200000; ++i) bytes += static_cast<char>((i * 7919) & 0xff);  // NULs included
+  std::ofstream(d / "f.bin", std::ios::binary) << bytes;
+  EXPECT_EQ(read_file((d / "f.bin").string(), "test file"), bytes);
+  EXPECT_EQ(read_file_if_present((d / "f.bin").string()).value_or(""), bytes);
+  std::ofstream(d / "empty.bin", std::ios::binary).flush();
+  EXPECT_EQ(read_file((d / "empty.bin").string(), "test file"), "");
+}
+
+TEST(ReadFile, ReadsAPipeToItsEnd)
+{
+  fs::path d = fresh_dir("pipe");
+  fs::path fifo = d / "fifo";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  std::string text(100000, 'x');
+  std::thread writer([&] { std::ofstream(fifo, std::ios::binary) << text; });
+  std::string got = read_file(fifo.string(), "test file");
+  writer.join();
+  EXPECT_EQ(got, text);
+}
+
+TEST(ReadFile, FailuresNameTheFileWhatItIsAndTheCause)
+{
+  fs::path d = fresh_dir("errors");
+  std::string missing = (d / "none.txt").string();
+  EXPECT_EQ(error_of(missing), missing + ": cannot open the test file (no such file)");
+  EXPECT_FALSE(read_file_if_present(missing).has_value());
+  EXPECT_EQ(error_of(d.string()), d.string() + ": is a folder, not a test file");
+  EXPECT_FALSE(read_file_if_present(d.string()).has_value());
+  std::ofstream(d / "big.txt") << std::string(1000, 'b');
+  EXPECT_EQ(error_of((d / "big.txt").string(), 999),
+            (d / "big.txt").string() + ": file of 1000 bytes exceeds the limit of 999 bytes");
+  EXPECT_EQ(read_file((d / "big.txt").string(), "test file", 1000).size(), 1000u);
+}
+
+}  // namespace
+}  // namespace bc::test
