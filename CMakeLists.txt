@@ -65,15 +65,15 @@ add_custom_command(
 add_library(blobcast_core_objects OBJECT
   host/core/shared_types_check.cpp
   host/core/module_loader.cpp
+  host/core/srgb_encoding.cpp
   host/scene/scene.cpp
   host/scene/node_array.cpp
   host/cl/cl_runtime.cpp
+  host/cl/cl_objects.cpp
   host/render/frame_setup.cpp
   host/render/renderer.cpp
-  host/render/device_buffers.cpp
   host/render/device_binning.cpp
   host/render/node_colors.cpp
-  host/render/srgb_encoding.cpp
   host/render/sph_volumes.cpp
   host/render/ambient_grid.cpp
   host/render/ambient_render.cpp
@@ -84,7 +84,15 @@ add_library(blobcast_core_objects OBJECT
   host/io/bitmap_font.cpp
   host/scene/scene_writer.cpp
   host/io/ply_file.cpp
+  host/io/read_file.cpp
+  host/io/gzip.cpp
   host/io/particle_reader.cpp
+  host/io/mesh_reader.cpp
+  host/io/particles/particle_checks.cpp
+  host/io/particles/vtk.cpp
+  host/io/particles/bgeo.cpp
+  host/io/particles/ply.cpp
+  host/io/particles/csv_xyz.cpp
   host/scene/camera_framing.cpp
   host/scene/camera_matrices.cpp
   # The judges of correctness (render --reference; the tests, bench tradeoff): the independent

@@ -5,7 +5,7 @@
 #include <optional>
 #include <string>
 
-#include "render/renderer.h"
+#include "core/rendered_image.h"
 
 namespace bc {
 

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <thread>
 
 #include "core/error.h"
+#include "core/parallel_rows.h"
 
 namespace bc {
 namespace {
@@ -32,37 +32,27 @@ RenderedImage render_on_ambient_grid(ClRuntime& rt, const FrameSetup& fs, const 
   auto t_build = Clock::now();
   cl_program program = rt.program("render_ambient.cl", ambient_defines(fs, grid.info().k_largest));
   double build_seconds = seconds_since(t_build);
-  cl_int err = CL_SUCCESS;
-  cl_kernel kernel = clCreateKernel(program, "render_ambient", &err);
-  cl_check(err, "clCreateKernel(render_ambient)");
+  ClKernel kernel = make_kernel(program, "render_ambient");
   auto t0 = Clock::now();
   size_t pixels = size_t(p.width) * p.height;
   RenderedImage img;
   img.width = p.width;
   img.height = p.height;
   img.pixels.resize(pixels);
-  cl_mem out = clCreateBuffer(rt.context(), CL_MEM_WRITE_ONLY, pixels * sizeof(PixelResult), nullptr, &err);
-  if (err != CL_SUCCESS) {
-    clReleaseKernel(kernel);
-    fail("OpenCL: clCreateBuffer for pixel results (", pixels * sizeof(PixelResult), " bytes) failed with ",
-         cl_error_name(err), "; render a smaller image (camera.width, camera.height)");
-  }
-  cl_mem args[] = {grid.params(),     grid.info_buffer(), grid.nodes(), grid.cell_offset(),
-                   grid.cell_nodes(), grid.cell_slot(),   grid.corners(), out};
-  cl_int status = CL_SUCCESS;
-  for (cl_uint a = 0; a < 8; ++a) status |= clSetKernelArg(kernel, a, sizeof(cl_mem), &args[a]);
-  for (int row = 0; row < p.height && status == CL_SUCCESS; row += kRowsPerDispatch) {
+  ClBuffer out;
+  size_t device_bytes = grid.device_bytes();
+  make_buffer(rt, out, pixels * sizeof(PixelResult), nullptr, "pixel results",
+              "render a smaller image (camera.width, camera.height)", device_bytes);
+  set_args(kernel.h, "render_ambient", grid.params(), grid.info_buffer(), grid.nodes(), grid.cell_offset(),
+           grid.cell_nodes(), grid.cell_slot(), grid.corners(), out.h);
+  for (int row = 0; row < p.height; row += kRowsPerDispatch) {
     size_t rows = size_t(std::min(kRowsPerDispatch, p.height - row));
     size_t offset[2] = {0, size_t(row)};
     size_t global[2] = {size_t(p.width), rows};
-    status = clEnqueueNDRangeKernel(rt.queue(), kernel, 2, offset, global, nullptr, 0, nullptr, nullptr);
+    cl_check(clEnqueueNDRangeKernel(rt.queue(), kernel.h, 2, offset, global, nullptr, 0, nullptr, nullptr),
+             "clEnqueueNDRangeKernel(render_ambient)");
   }
-  if (status == CL_SUCCESS)
-    status = clEnqueueReadBuffer(rt.queue(), out, CL_TRUE, 0, pixels * sizeof(PixelResult), img.pixels.data(), 0,
-                                 nullptr, nullptr);
-  clReleaseMemObject(out);
-  clReleaseKernel(kernel);
-  cl_check(status, "render_ambient (set arguments, enqueue or read back)");
+  read_buffer(rt, out.h, pixels * sizeof(PixelResult), img.pixels.data(), "render_ambient pixel results");
   double kernel_seconds = seconds_since(t0);
   img.stats = summarize(img.pixels);
   img.stats.kernel_seconds = kernel_seconds;
@@ -105,23 +95,18 @@ ReferenceImage render_ambient_reference(const FrameSetup& fs, const AmbientGrid&
   ref.image.pixels.resize(pixels);
   ref.depth.resize(pixels);
   auto t0 = Clock::now();
-  auto work = [&](int first_row, int step) {
-    for (int j = first_row; j < p.height; j += step)
-      for (int i = 0; i < p.width; ++i) {
-        cpu32::vec3r dir = cpu32::camera_ray(&p, i, j);
-        cpu32::RayResult r = cpu32::ambient_trace_ray(&p, &grid.info, fs.nodes.data(), grid.cell_offset.data(),
-                                                      grid.cell_nodes.data(), grid.cell_slot.data(),
-                                                      grid.corners.data(), dir);
-        size_t k = size_t(j) * p.width + i;
-        ref.image.pixels[k] = cpu32::pixel_result(r, cpu32::shade(&p, r, dir));
-        ref.depth[k] = r.t;
-      }
-  };
-  threads = std::max(1, threads);
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t, threads);
-  work(0, threads);
-  for (auto& th : pool) th.join();
+  parallel_rows(static_cast<size_t>(p.height), threads, [&](size_t row) {
+    const int j = static_cast<int>(row);
+    for (int i = 0; i < p.width; ++i) {
+      cpu32::vec3r dir = cpu32::camera_ray(&p, i, j);
+      cpu32::RayResult r = cpu32::ambient_trace_ray(&p, &grid.info, fs.nodes.data(), grid.cell_offset.data(),
+                                                    grid.cell_nodes.data(), grid.cell_slot.data(),
+                                                    grid.corners.data(), dir);
+      size_t k = size_t(j) * p.width + i;
+      ref.image.pixels[k] = cpu32::pixel_result(r, cpu32::shade(&p, r, dir));
+      ref.depth[k] = r.t;
+    }
+  });
   ref.image.stats = summarize(ref.image.pixels);
   ref.image.stats.kernel_seconds = seconds_since(t0);
   return ref;
