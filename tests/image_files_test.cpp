@@ -27,13 +27,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path temp_dir(const std::string& name)
-{
-  fs::path d = fs::path(BLOBCAST_TEST_OUTPUT_DIR) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path temp_dir(const std::string& name) { return fresh_output_dir(name); }
 
 // Every channel distinct per pixel and per channel, misses among them (A and Z then 0).
 RenderedImage synthetic_image(int w, int h)

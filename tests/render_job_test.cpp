@@ -25,13 +25,7 @@ namespace fs = std::filesystem;
 
 const std::string kScene = std::string(BLOBCAST_SOURCE_DIR) + "/data/default.json";
 
-fs::path fresh_dir(const std::string& name)
-{
-  fs::path d = fs::path(BLOBCAST_TEST_OUTPUT_DIR) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path fresh_dir(const std::string& name) { return fresh_output_dir(name); }
 
 RenderRequest small_request(int width, int height)
 {

@@ -2,6 +2,7 @@
 // Shared helpers for the tests: scenes built in code, the PoCL device, comparisons.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -44,6 +45,17 @@ inline Scene basic_scene(int kernel, int mode, double threshold, int size = 65, 
   s.lights_follow_camera = false;
   return s;
 }
+
+#ifdef BLOBCAST_TEST_OUTPUT_DIR
+// A fresh, empty folder under the test output folder.
+inline std::filesystem::path fresh_output_dir(const std::string& name)
+{
+  std::filesystem::path d = std::filesystem::path(BLOBCAST_TEST_OUTPUT_DIR) / name;
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+#endif
 
 inline bool is_hit(const PixelResult& p) { return p.status == BC_STATUS_NEWTON || p.status == BC_STATUS_INTERVAL; }
 

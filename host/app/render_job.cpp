@@ -271,19 +271,11 @@ nlohmann::json render_stats_json(const RenderResult& r)
                   {"write", r.write_seconds},
                   {"job", r.total_seconds}};
   j["mrays_per_second"] = render_seconds > 0 ? s.rays / render_seconds * 1e-6 : 0.0;
-  j["rays"] = s.rays;
-  j["samples"] = r.samples;
-  j["evaluations_per_ray"] = s.mean_evaluations;
-  j["newton_iterations_per_ray"] = s.mean_iterations;
-  j["hits"] = s.hits;
-  j["newton_hits"] = s.newton_hits;
-  j["interval_hits"] = s.interval_hits;
-  j["fell_back"] = s.fell_back;
-  j["streamed"] = s.streamed;
-  j["unresolved"] = s.unresolved;
-  j["uncertified"] = s.uncertified;
-  j["tile_entries"] = s.tile_entries;
-  j["longest_tile_list"] = s.longest_list;
+  j.update({{"rays", s.rays}, {"samples", r.samples}, {"evaluations_per_ray", s.mean_evaluations},
+            {"newton_iterations_per_ray", s.mean_iterations}, {"hits", s.hits}, {"newton_hits", s.newton_hits},
+            {"interval_hits", s.interval_hits}, {"fell_back", s.fell_back}, {"streamed", s.streamed},
+            {"unresolved", s.unresolved}, {"uncertified", s.uncertified}, {"tile_entries", s.tile_entries},
+            {"longest_tile_list", s.longest_list}});
   if (!s.ambient_summary.empty()) j["ambient"] = s.ambient_summary;
   if (r.particles_read) j["particles_read"] = r.particles_read;
   j["outputs"] = r.written;
