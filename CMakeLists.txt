@@ -70,6 +70,7 @@ add_library(blobcast_core_objects OBJECT
   host/cl/cl_runtime.cpp
   host/render/frame_setup.cpp
   host/render/renderer.cpp
+  host/render/kernel_layout.cpp
   host/render/device_buffers.cpp
   host/render/device_binning.cpp
   host/render/node_colors.cpp
@@ -105,7 +106,7 @@ add_library(blobcast_bench_objects OBJECT
   host/bench/tradeoff.cpp
   host/bench/scale_bench.cpp host/bench/povray_peer.cpp
   host/bench/throughput_bench.cpp host/bench/native_term_loops.cpp
-  host/bench/input_bench.cpp)
+  host/bench/input_bench.cpp host/bench/device_sweep.cpp)
 # The native yardstick of `bench throughput`: built for this machine, as the issue's native loop.
 set_source_files_properties(host/bench/native_term_loops.cpp PROPERTIES COMPILE_OPTIONS "-O3;-march=native")
 target_link_libraries(blobcast_bench_objects PUBLIC blobcast_core_objects PkgConfig::OIIO)

@@ -135,8 +135,17 @@ BC_FN void kernel_value_slope_masked(BC_CONSTANT const RenderParams* p, real q, 
 }
 
 /* The cache's sum in BC_LANES independent partial sums: no dependence between lanes and no
- * branch per node, so the compilers (LLVM in the OpenCL driver, the host's C++) vectorise it. */
-#define BC_LANES 8
+ * branch per node, so a compiler that vectorises loops inside one work-item (PoCL's LLVM, the
+ * host's C++) vectorises it. An implementation that vectorises across work-items (Intel's CPU
+ * runtime, GPUs) spreads the work-items over its SIMD lanes instead, where 8 partial sums per
+ * work-item only add registers (9 x 8 for the bounds: they spill); it gets BC_WORK_ITEM_LANES=1,
+ * the same loop with one sum per work-item (host/render/kernel_variant.h chooses per device).
+ * Rounding differs between the two by the summation order alone, which the bounds' (n + 18) u
+ * widening covers for any order. */
+#ifndef BC_WORK_ITEM_LANES
+#define BC_WORK_ITEM_LANES 8
+#endif
+#define BC_LANES BC_WORK_ITEM_LANES
 BC_FN void accum_cache(BC_CONSTANT const RenderParams* p, const RaySet* rs, real t, FieldAccum* a)
 {
   real s1[BC_LANES], d1[BC_LANES], s2[BC_LANES], d2[BC_LANES];

@@ -23,7 +23,8 @@ add_executable(blobcast_tests
   image_files_test.cpp
   lean_start_test.cpp
   node_color_test.cpp
-  ambient_field_test.cpp)
+  ambient_field_test.cpp
+  kernel_layout_test.cpp)
 target_link_libraries(blobcast_tests PRIVATE blobcast_bench blobcast_test_main)
 target_compile_definitions(blobcast_tests PRIVATE
   BLOBCAST_BINARY="$<TARGET_FILE:blobcast>"

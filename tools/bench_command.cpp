@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/device_sweep.h"
 #include "bench/input_bench.h"
 #include "bench/povray_peer.h"
 #include "bench/scale_bench.h"
@@ -43,12 +44,13 @@ const char* kBenchUsage =
     "  --max-n N               largest N, a power of ten (default 100000)\n"
     "  --size N                image side in pixels (default 512)\n"
     "  --repeats N             frames per render after a warm-up, the fastest is kept (default 3)\n"
-    "  --brute-max N           brute force only up to this N (default 10000)\n"
+    "  --brute-max N           brute force only up to this N (default 10000; 0: none)\n"
     "  --no-povray             skip the POV-Ray peer\n"
     "  --povray-min N          POV-Ray renders the dense scenes with N >= this (default 10000)\n"
     "  --povray-dir DIR        POV-Ray's scene and output files (default: a temporary folder)\n"
-    "  --csv OUT.csv           also write every row as CSV\n"
-    "  --device NAME|INDEX     OpenCL device\n"
+    "  --csv OUT.csv           also write every row as CSV (--device all: OUT.device<i>.csv per device)\n"
+    "  --device NAME|INDEX|all OpenCL device; all: every device, one after another, then the\n"
+    "                          render times side by side with their ratios to the first\n"
     "\n"
     "usage: blobcast bench throughput [options]\n"
     "  Node-kernel terms per second: the brute-force loop (every node at every point) and the\n"
@@ -57,7 +59,8 @@ const char* kBenchUsage =
     "  --block N               nodes per side of the dense block (default 16: 4096 nodes)\n"
     "  --evaluations N         field evaluations per ray in the hot loop (default 64)\n"
     "  --repeats N             runs after a warm-up, the fastest is kept (default 5)\n"
-    "  --device NAME|INDEX     OpenCL device\n"
+    "  --device NAME|INDEX|all OpenCL device; all: every device, then the device loops' rates\n"
+    "                          side by side with their ratios to the first\n"
     "\n"
     "usage: blobcast bench input [options]\n"
     "  Reading speed: generates a scene with N inline JSON nodes and particle files in every\n"
@@ -77,6 +80,16 @@ const char* kBenchUsage =
     "  --size N                image side for --dense (default 512)\n"
     "  --xyz                   the nodes in PREFIX.xyz (raw float32, docs/particles.md) behind the\n"
     "                          scene's nodes_file key instead of inline (every node the same R and s)\n";
+
+// OUT.csv for the device of index d in a --device all sweep: OUT.device<d>.csv.
+std::string device_csv_path(const std::string& csv, size_t d)
+{
+  std::string tag = ".device" + std::to_string(d);
+  size_t dot = csv.rfind('.');
+  size_t slash = csv.find_last_of('/');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return csv + tag;
+  return csv.substr(0, dot) + tag + csv.substr(dot);
+}
 
 size_t count_arg(const std::string& opt, const std::string& v)
 {
@@ -114,6 +127,10 @@ OptionSetter integer(int& out)
 OptionSetter count(size_t& out)
 {
   return [&out](const std::string& o, const std::string& v) { out = count_arg(o, v); };
+}
+OptionSetter count_or_zero(size_t& out)  // 0: none (e.g. --brute-max 0, no brute-force rows)
+{
+  return [&out](const std::string& o, const std::string& v) { out = v == "0" ? 0 : count_arg(o, v); };
 }
 
 // The one option loop of the benchmarks; false when --help printed the usage.
@@ -208,7 +225,7 @@ int bench_scale(int argc, char** argv, int i)
   bool povray = true;
   BenchOptions table;
   table.with_value = {{"--csv", text(csv)},           {"--device", text(device)},        {"--max-n", count(max_n)},
-                      {"--brute-max", count(opt.brute_max)}, {"--size", integer(opt.size)}, {"--repeats", integer(opt.repeats)},
+                      {"--brute-max", count_or_zero(opt.brute_max)}, {"--size", integer(opt.size)}, {"--repeats", integer(opt.repeats)},
                       {"--povray-dir", text(opt.povray_dir)}, {"--povray-min", count(opt.povray_min)}};
   table.flags = {{"--no-povray", [&] { povray = false; }}};
   if (!parse_bench_options("scale", argc, argv, i, table)) return 0;
@@ -216,8 +233,6 @@ int bench_scale(int argc, char** argv, int i)
   opt.counts.clear();
   for (size_t n = 100; n <= max_n; n *= 10) opt.counts.push_back(n);
   if (opt.counts.empty()) fail("--max-n: ", max_n, " is below the smallest N, 100");
-  ClRuntime runtime(device);
-  std::printf("bench scale: device: %s\n", runtime.description().c_str());
   if (povray) {
     opt.povray = find_povray();
     if (opt.povray.empty())
@@ -227,13 +242,32 @@ int bench_scale(int argc, char** argv, int i)
   } else {
     std::printf("bench scale: POV-Ray peer skipped: --no-povray\n");
   }
-  std::vector<ScaleRow> rows = run_scale(runtime, opt);
-  std::printf("bench scale: %dx%d, fastest of %d after a warm-up; render = kernel dispatch to results; "
-              "brute and povray ratios against tiled render + binning\n", opt.size, opt.size, opt.repeats);
-  print_scale_table(rows);
-  if (!csv.empty()) {
-    write_scale_csv(csv, rows);
-    std::printf("bench scale: wrote %s\n", csv.c_str());
+  std::vector<std::string> selectors = bench_device_selectors(device), names;
+  std::vector<std::vector<ScaleRow>> per_device;
+  for (size_t d = 0; d < selectors.size(); ++d) {
+    ClRuntime runtime(selectors[d]);
+    names.push_back(runtime.description());
+    std::printf("bench scale: device: %s\n", names.back().c_str());
+    if (d > 0) opt.povray.clear();  // the peer does not depend on the device: once is enough
+    per_device.push_back(run_scale(runtime, opt));
+    std::printf("bench scale: %dx%d, fastest of %d after a warm-up; render = kernel dispatch to results; "
+                "brute and povray ratios against tiled render + binning\n", opt.size, opt.size, opt.repeats);
+    print_scale_table(per_device.back());
+    if (!csv.empty()) {
+      std::string path = selectors.size() > 1 ? device_csv_path(csv, d) : csv;
+      write_scale_csv(path, per_device.back());
+      std::printf("bench scale: wrote %s\n", path.c_str());
+    }
+  }
+  if (per_device.size() > 1) {
+    std::vector<DeviceFigures> figures;
+    for (size_t r = 0; r < per_device[0].size(); ++r) {
+      const ScaleRow& row = per_device[0][r];
+      DeviceFigures f{std::string(layout_name(row.layout)) + " N=" + std::to_string(row.n) + " render ms", {}};
+      for (const auto& rows : per_device) f.values.push_back(r < rows.size() ? rows[r].render_ms : 0);
+      figures.push_back(f);
+    }
+    print_device_comparison("scale", names, figures, "tiled render ms, lower is faster");
   }
   return 0;
 }
@@ -251,9 +285,26 @@ int bench_throughput(int argc, char** argv, int i)
                        }}};
   if (!parse_bench_options("throughput", argc, argv, i, table)) return 0;
   if (w.block_side < 2 || w.block_side > 200) fail("--block: ", w.block_side, " is not in 2..200");
-  ClRuntime runtime(device);
-  std::printf("bench throughput: device: %s\n", runtime.description().c_str());
-  print_throughput_table(run_throughput(runtime, w, true));
+  std::vector<std::string> selectors = bench_device_selectors(device), names;
+  std::vector<std::vector<ThroughputRow>> per_device;
+  for (const std::string& selector : selectors) {
+    ClRuntime runtime(selector);
+    names.push_back(runtime.description());
+    std::printf("bench throughput: device: %s\n", names.back().c_str());
+    per_device.push_back(run_throughput(runtime, w, true));
+    print_throughput_table(per_device.back());
+  }
+  if (per_device.size() > 1) {
+    std::vector<DeviceFigures> figures;
+    for (size_t r = 0; r < per_device[0].size(); ++r) {
+      const ThroughputRow& row = per_device[0][r];
+      if (row.where.rfind("device", 0) != 0) continue;  // the native rows do not depend on the device
+      DeviceFigures f{row.loop + " G terms/s", {}};
+      for (const auto& rows : per_device) f.values.push_back(r < rows.size() ? rows[r].terms_per_second() * 1e-9 : 0);
+      figures.push_back(f);
+    }
+    print_device_comparison("throughput", names, figures, "G terms/s, higher is faster");
+  }
   return 0;
 }
 

@@ -26,6 +26,7 @@
 #include "render/frame_sequence.h"
 #include "render/ambient_render.h"
 #include "render/frame_setup.h"
+#include "render/kernel_layout.h"
 #include "render/renderer.h"
 #include "render/sph_volumes.h"
 #include "scene/scene.h"
@@ -129,9 +130,11 @@ class Args {
 
 int cmd_devices()
 {
-  for (const DeviceInfo& d : list_devices())
-    std::printf("[%d] %s | %s | %s | %s\n", d.index, d.platform.c_str(), d.name.c_str(), d.type.c_str(),
-                d.version.c_str());
+  for (const DeviceInfo& d : list_devices()) {
+    KernelLayout layout = kernel_layout(d);
+    std::printf("[%d] %s | %s | %s | %s | render: %d work-item lanes (%s)\n", d.index, d.platform.c_str(),
+                d.name.c_str(), d.type.c_str(), d.version.c_str(), layout.work_item_lanes, layout.reason.c_str());
+  }
   return 0;
 }
 

@@ -8,6 +8,7 @@
 
 #include "bench/split_mix.h"
 #include "core/error.h"
+#include "render/kernel_layout.h"
 
 namespace bc {
 namespace {
@@ -152,7 +153,8 @@ std::vector<ThroughputRow> run_throughput(ClRuntime& rt, const ThroughputWorkloa
   cl_program program = rt.program("term_throughput.cl", {{"BC_KERNEL", std::to_string(BC_KERNEL_BLOB)},
                                                          {"BC_MODE", std::to_string(BC_MODE_SUM)},
                                                          {"BC_METHOD", std::to_string(BC_METHOD_NEWTON_INTERVAL)},
-                                                         {"BC_RAY_CAPACITY", std::to_string(kCapacity)}});
+                                                         {"BC_RAY_CAPACITY", std::to_string(kCapacity)},
+                                                         {"BC_WORK_ITEM_LANES", std::to_string(kernel_layout(rt.device_info()).work_item_lanes)}});
   Buffer params, nodes, points, dir_buf, caches, counts, spans, out_brute, out_hot, out_bound;
   make(rt, params, sizeof p, &p);
   make(rt, nodes, in.nodes.size() * sizeof(Node), in.nodes.data());

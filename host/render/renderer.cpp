@@ -10,6 +10,7 @@
 #include "render/ambient_render.h"
 #include "render/device_binning.h"
 #include "render/device_buffers.h"
+#include "render/kernel_layout.h"
 #include "render/srgb_encoding.h"
 
 namespace bc {
@@ -130,7 +131,10 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
   }
 
   auto t_build = Clock::now();
-  cl_program program = runtime_.program("render_tiles.cl", variant_defines(fs, stats.longest_list));
+  std::map<std::string, std::string> defines = variant_defines(fs, stats.longest_list);
+  // The device's loop layout (kernel_layout.h): part of the variant, so it shows in the log.
+  defines["BC_WORK_ITEM_LANES"] = std::to_string(kernel_layout(runtime_.device_info()).work_item_lanes);
+  cl_program program = runtime_.program("render_tiles.cl", defines);
   build_options_ = runtime_.last_build_options();
   double build_seconds = seconds_since(t_build);
   ClKernel kernel = make_kernel(program, "render_tiles");

@@ -1,0 +1,183 @@
+// The render kernel's loop layout per device (host/render/kernel_layout.h): the rule is
+// deterministic and says why, the log shows it, and every layout, forced on PoCL through
+// $BLOBCAST_WORK_ITEM_LANES, compiles and renders the host reference's pixels.
+#include <cstdlib>
+#include <random>
+
+#include "bench/device_sweep.h"
+#include "cli_runner.h"
+#include "render/kernel_layout.h"
+#include "test_support.h"
+
+namespace bc::test {
+namespace {
+
+// Sets $BLOBCAST_WORK_ITEM_LANES for one scope, and restores what was there.
+class LanesOverride {
+ public:
+  explicit LanesOverride(const char* value)
+  {
+    if (const char* old = std::getenv(kVariable)) saved_ = old, had_ = true;
+    setenv(kVariable, value, 1);
+  }
+  ~LanesOverride()
+  {
+    if (had_) setenv(kVariable, saved_.c_str(), 1);
+    else unsetenv(kVariable);
+  }
+  LanesOverride(const LanesOverride&) = delete;
+  LanesOverride& operator=(const LanesOverride&) = delete;
+
+ private:
+  static constexpr const char* kVariable = "BLOBCAST_WORK_ITEM_LANES";
+  std::string saved_;
+  bool had_ = false;
+};
+
+TEST(KernelLayout, ChosenFromPlatformAndTypeTheSameEveryTime)
+{
+  KernelLayout pocl = kernel_layout_for("Portable Computing Language", "CPU");
+  EXPECT_EQ(pocl.work_item_lanes, 8);
+  EXPECT_NE(pocl.reason.find("PoCL"), std::string::npos) << pocl.reason;
+  KernelLayout intel = kernel_layout_for("Intel(R) OpenCL", "CPU");
+  EXPECT_EQ(intel.work_item_lanes, 1);
+  EXPECT_NE(intel.reason.find("across work-items"), std::string::npos) << intel.reason;
+  EXPECT_EQ(kernel_layout_for("NVIDIA CUDA", "GPU").work_item_lanes, 1);
+  EXPECT_EQ(kernel_layout_for("Portable Computing Language", "GPU").work_item_lanes, 1);  // PoCL's CUDA driver
+  for (int k = 0; k < 3; ++k) {
+    KernelLayout again = kernel_layout_for("Portable Computing Language", "CPU");
+    EXPECT_EQ(again.work_item_lanes, pocl.work_item_lanes);
+    EXPECT_EQ(again.reason, pocl.reason);
+  }
+  // The test device is PoCL's CPU device (test_main.cpp), without an override.
+  unsetenv("BLOBCAST_WORK_ITEM_LANES");
+  EXPECT_EQ(kernel_layout(runtime().device_info()).work_item_lanes, 8);
+}
+
+TEST(KernelLayout, EnvironmentOverridesAndBadValuesAreNamed)
+{
+  {
+    LanesOverride force("1");
+    KernelLayout k = kernel_layout(runtime().device_info());
+    EXPECT_EQ(k.work_item_lanes, 1);
+    EXPECT_NE(k.reason.find("BLOBCAST_WORK_ITEM_LANES"), std::string::npos) << k.reason;
+  }
+  for (const char* bad : {"3", "0", "32", "eight", "8x"}) {
+    LanesOverride force(bad);
+    try {
+      kernel_layout(runtime().device_info());
+      ADD_FAILURE() << "accepted $BLOBCAST_WORK_ITEM_LANES=" << bad;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("BLOBCAST_WORK_ITEM_LANES"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
+    }
+  }
+}
+
+// Overlapping nodes, so that rays cache more nodes than the widest layout's lanes and the
+// lane loops run full blocks as well as the tail.
+Scene crowded_scene(int kernel, int mode)
+{
+  Scene s = basic_scene(kernel, mode, 0.5, 80, 9.0, 40);
+  s.camera.position = {1.0, 1.5, 8.0};
+  std::mt19937 rng(77u + 3u * kernel + mode);
+  std::uniform_real_distribution<double> pos(-1.6, 1.6), rad(0.7, 1.3), str(0.5, 1.2);
+  for (int n = 0; n < 150; ++n) s.nodes.push_back({{pos(rng), pos(rng), pos(rng)}, rad(rng), str(rng)});
+  return s;
+}
+
+size_t pixels_that_differ(const RenderedImage& a, const RenderedImage& b, double depth_tol)
+{
+  size_t differ = 0;
+  for (size_t k = 0; k < a.pixels.size(); ++k) {
+    bool ha = is_hit(a.pixels[k]), hb = is_hit(b.pixels[k]);
+    if (ha != hb || (ha && std::fabs(a.pixels[k].normal_depth.w - b.pixels[k].normal_depth.w) > depth_tol)) ++differ;
+  }
+  return differ;
+}
+
+class EveryLayout : public ::testing::TestWithParam<std::tuple<const char*, int>> {};
+
+TEST_P(EveryLayout, CompilesAndRendersTheHostReference)
+{
+  auto [lanes, mode] = GetParam();
+  LanesOverride force(lanes);
+  Scene scene = crowded_scene(BC_KERNEL_POLY6, mode);
+  FrameSetup frame = prepare_frame(scene);
+  DeviceRenderer renderer(runtime());
+  RenderedImage dev = renderer.render(frame);
+  EXPECT_NE(renderer.build_options().find(std::string("-DBC_WORK_ITEM_LANES=") + lanes), std::string::npos)
+      << renderer.build_options();
+  ReferenceImage host = render_reference(frame, Precision::Float, false);
+  const size_t pixels = dev.pixels.size();
+  ASSERT_GT(dev.stats.hits, pixels / 10) << "the scene must cover the screen";
+  ASSERT_GT(dev.stats.mean_evaluations, 2.0);
+  EXPECT_EQ(dev.stats.unresolved, 0u);
+  EXPECT_EQ(dev.stats.hits, host.image.stats.hits);
+  // The layouts differ from the host (8 lanes) only in the order of the sums.
+  EXPECT_LE(pixels_that_differ(dev, host.image, 1e-4), 2u) << "lanes " << lanes;
+}
+
+INSTANTIATE_TEST_SUITE_P(ForcedOnPoCL, EveryLayout,
+                         ::testing::Combine(::testing::Values("1", "2", "4", "8", "16"),
+                                            ::testing::Values(BC_MODE_SUM, BC_MODE_RATIO)),
+                         [](const ::testing::TestParamInfo<std::tuple<const char*, int>>& info) {
+                           return std::string("lanes") + std::get<0>(info.param) + "_" +
+                                  mode_name(std::get<1>(info.param));
+                         });
+
+TEST(KernelLayout, TheRenderLogAndDevicesListShowIt)
+{
+  unsetenv("BLOBCAST_WORK_ITEM_LANES");
+  std::filesystem::path dir = BLOBCAST_TEST_OUTPUT_DIR;
+  std::string scene = std::string(BLOBCAST_SOURCE_DIR) + "/data/default.json";
+  CliRun render = run_blobcast_logged("render " + scene + " --width 32 --height 24 -o " +
+                                          (dir / "kernel_layout.png").string(),
+                                      test_log(dir, "layout_render_"));
+  ASSERT_EQ(render.exit_code, 0) << render.output;
+  EXPECT_NE(render.output.find("-DBC_WORK_ITEM_LANES=8"), std::string::npos) << render.output;
+  CliRun forced = run_blobcast_logged("render " + scene + " --width 32 --height 24 -o " +
+                                          (dir / "kernel_layout_1.png").string(),
+                                      test_log(dir, "layout_forced_"), "BLOBCAST_WORK_ITEM_LANES=1");
+  ASSERT_EQ(forced.exit_code, 0) << forced.output;
+  EXPECT_NE(forced.output.find("-DBC_WORK_ITEM_LANES=1 "), std::string::npos) << forced.output;
+  CliRun bad = run_blobcast_logged("render " + scene + " --width 32 --height 24 -o " +
+                                       (dir / "kernel_layout_bad.png").string(),
+                                   test_log(dir, "layout_bad_"), "BLOBCAST_WORK_ITEM_LANES=5");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("BLOBCAST_WORK_ITEM_LANES"), std::string::npos) << bad.output;
+  CliRun devices = run_blobcast_logged("devices", test_log(dir, "layout_devices_"));
+  ASSERT_EQ(devices.exit_code, 0) << devices.output;
+  EXPECT_NE(devices.output.find("render: 8 work-item lanes (PoCL CPU"), std::string::npos) << devices.output;
+}
+
+TEST(BenchDevices, AllMeansEveryListedDeviceElseTheOneGiven)
+{
+  std::vector<std::string> all = bench_device_selectors("all");
+  std::vector<DeviceInfo> devices = list_devices();
+  ASSERT_EQ(all.size(), devices.size());
+  for (size_t d = 0; d < all.size(); ++d) EXPECT_EQ(all[d], std::to_string(devices[d].index));
+  EXPECT_EQ(bench_device_selectors("Portable"), std::vector<std::string>{"Portable"});
+  EXPECT_EQ(bench_device_selectors(""), std::vector<std::string>{""});
+}
+
+TEST(BenchDevices, ThroughputRunsOnEveryDevice)
+{
+  std::filesystem::path dir = BLOBCAST_TEST_OUTPUT_DIR;
+  CliRun r = run_blobcast_logged("bench throughput --device all --block 4 --evaluations 4 --repeats 1",
+                                 test_log(dir, "bench_devices_"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  size_t runs = 0;
+  for (size_t at = r.output.find("bench throughput: device: "); at != std::string::npos;
+       at = r.output.find("bench throughput: device: ", at + 1))
+    ++runs;
+  EXPECT_EQ(runs, list_devices().size()) << r.output;
+  EXPECT_NE(r.output.find("Portable Computing Language"), std::string::npos) << r.output;
+  // With more than one device (Intel's runtime installed, say), the side-by-side table.
+  if (list_devices().size() > 1) {
+    EXPECT_NE(r.output.find("bench throughput: per device"), std::string::npos) << r.output;
+  }
+}
+
+}  // namespace
+}  // namespace bc::test
