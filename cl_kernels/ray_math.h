@@ -146,6 +146,14 @@ BC_FN void kernel_value_slope_masked(BC_CONSTANT const RenderParams* p, real q, 
 #define BC_WORK_ITEM_LANES 8
 #endif
 #define BC_LANES BC_WORK_ITEM_LANES
+/* The per-ray kernels' attributes. BC_INTEL_VEC_LEN_HINT=1 asks Intel's CPU compiler not to
+ * vectorise across work-items (rays diverge: Newton, windows, interval stacks), so that it
+ * vectorises the lane loops inside each work-item as PoCL does. */
+#if defined(__OPENCL_VERSION__) && defined(BC_INTEL_VEC_LEN_HINT)
+#define BC_RAY_KERNEL_ATTRIBUTES __attribute__((intel_vec_len_hint(BC_INTEL_VEC_LEN_HINT)))
+#else
+#define BC_RAY_KERNEL_ATTRIBUTES
+#endif
 BC_FN void accum_cache(BC_CONSTANT const RenderParams* p, const RaySet* rs, real t, FieldAccum* a)
 {
   real s1[BC_LANES], d1[BC_LANES], s2[BC_LANES], d2[BC_LANES];

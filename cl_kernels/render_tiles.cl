@@ -10,7 +10,7 @@ typedef Node NodeT;
 #include "node_color.h"
 #include "color_encoding.h"
 
-__kernel void render_tiles(__constant RenderParams* params,
+__kernel BC_RAY_KERNEL_ATTRIBUTES void render_tiles(__constant RenderParams* params,
                            __global const Node* nodes,
                            __global const uint* tile_offsets,
                            __global const uint* tile_nodes,

@@ -42,7 +42,7 @@ void load_cache(__global const RayNode* caches, __global const uint* counts, uin
 }
 
 /* `evaluations` interval bounds of the field over consecutive segments of [t0, t1]. */
-__kernel void hot_bounds(__constant RenderParams* params, __global const RayNode* caches,
+__kernel BC_RAY_KERNEL_ATTRIBUTES void hot_bounds(__constant RenderParams* params, __global const RayNode* caches,
                          __global const uint* counts, __global const float2* spans, uint evaluations,
                          __global float* out)
 {
@@ -59,7 +59,7 @@ __kernel void hot_bounds(__constant RenderParams* params, __global const RayNode
 }
 
 /* `evaluations` point evaluations of the field along each ray, spread over [t0, t1]. */
-__kernel void hot_terms(__constant RenderParams* params, __global const RayNode* caches,
+__kernel BC_RAY_KERNEL_ATTRIBUTES void hot_terms(__constant RenderParams* params, __global const RayNode* caches,
                         __global const uint* counts, __global const float2* spans, uint evaluations,
                         __global float* out)
 {

@@ -1,7 +1,9 @@
 // The render kernel's loop layout per device (host/render/kernel_layout.h): the rule is
 // deterministic and says why, the log shows it, and every layout, forced on PoCL through
-// $BLOBCAST_WORK_ITEM_LANES, compiles and renders the host reference's pixels.
+// $BLOBCAST_WORK_ITEM_LANES and $BLOBCAST_INTEL_VEC_LEN_HINT, compiles and renders the host
+// reference's pixels.
 #include <cstdlib>
+#include <map>
 #include <random>
 
 #include "bench/device_sweep.h"
@@ -13,25 +15,28 @@ namespace bc::test {
 namespace {
 
 // Sets $BLOBCAST_WORK_ITEM_LANES for one scope, and restores what was there.
-class LanesOverride {
+class EnvOverride {
  public:
-  explicit LanesOverride(const char* value)
+  EnvOverride(const char* variable, const char* value) : variable_(variable)
   {
-    if (const char* old = std::getenv(kVariable)) saved_ = old, had_ = true;
-    setenv(kVariable, value, 1);
+    if (const char* old = std::getenv(variable)) saved_ = old, had_ = true;
+    setenv(variable, value, 1);
   }
-  ~LanesOverride()
+  ~EnvOverride()
   {
-    if (had_) setenv(kVariable, saved_.c_str(), 1);
-    else unsetenv(kVariable);
+    if (had_) setenv(variable_.c_str(), saved_.c_str(), 1);
+    else unsetenv(variable_.c_str());
   }
-  LanesOverride(const LanesOverride&) = delete;
-  LanesOverride& operator=(const LanesOverride&) = delete;
+  EnvOverride(const EnvOverride&) = delete;
+  EnvOverride& operator=(const EnvOverride&) = delete;
 
  private:
-  static constexpr const char* kVariable = "BLOBCAST_WORK_ITEM_LANES";
-  std::string saved_;
+  std::string variable_, saved_;
   bool had_ = false;
+};
+
+struct LanesOverride : EnvOverride {
+  explicit LanesOverride(const char* value) : EnvOverride("BLOBCAST_WORK_ITEM_LANES", value) {}
 };
 
 TEST(KernelLayout, ChosenFromPlatformAndTypeTheSameEveryTime)
@@ -39,11 +44,17 @@ TEST(KernelLayout, ChosenFromPlatformAndTypeTheSameEveryTime)
   KernelLayout pocl = kernel_layout_for("Portable Computing Language", "CPU");
   EXPECT_EQ(pocl.work_item_lanes, 8);
   EXPECT_NE(pocl.reason.find("PoCL"), std::string::npos) << pocl.reason;
+  EXPECT_EQ(pocl.intel_vec_len_hint, 0);
   KernelLayout intel = kernel_layout_for("Intel(R) OpenCL", "CPU");
-  EXPECT_EQ(intel.work_item_lanes, 1);
-  EXPECT_NE(intel.reason.find("across work-items"), std::string::npos) << intel.reason;
-  EXPECT_EQ(kernel_layout_for("NVIDIA CUDA", "GPU").work_item_lanes, 1);
+  EXPECT_EQ(intel.work_item_lanes, 8);
+  EXPECT_EQ(intel.intel_vec_len_hint, 1);
+  EXPECT_NE(intel.reason.find("Intel CPU"), std::string::npos) << intel.reason;
+  KernelLayout gpu = kernel_layout_for("NVIDIA CUDA", "GPU");
+  EXPECT_EQ(gpu.work_item_lanes, 1);
+  EXPECT_EQ(gpu.intel_vec_len_hint, 0);
+  EXPECT_NE(gpu.reason.find("across work-items"), std::string::npos) << gpu.reason;
   EXPECT_EQ(kernel_layout_for("Portable Computing Language", "GPU").work_item_lanes, 1);  // PoCL's CUDA driver
+  EXPECT_EQ(kernel_layout_for("Intel(R) OpenCL Graphics", "GPU").intel_vec_len_hint, 0);
   for (int k = 0; k < 3; ++k) {
     KernelLayout again = kernel_layout_for("Portable Computing Language", "CPU");
     EXPECT_EQ(again.work_item_lanes, pocl.work_item_lanes);
@@ -51,6 +62,16 @@ TEST(KernelLayout, ChosenFromPlatformAndTypeTheSameEveryTime)
   }
   // The test device is PoCL's CPU device (test_main.cpp), without an override.
   unsetenv("BLOBCAST_WORK_ITEM_LANES");
+  unsetenv("BLOBCAST_INTEL_VEC_LEN_HINT");
+  std::map<std::string, std::string> defines;
+  add_layout_defines(intel, defines);
+  EXPECT_EQ(defines["BC_WORK_ITEM_LANES"], "8");
+  EXPECT_EQ(defines["BC_INTEL_VEC_LEN_HINT"], "1");
+  defines.clear();
+  add_layout_defines(pocl, defines);
+  EXPECT_EQ(defines.count("BC_INTEL_VEC_LEN_HINT"), 0u);
+  EXPECT_NE(layout_summary(intel).find("8 work-item lanes, intel_vec_len_hint(1)"), std::string::npos)
+      << layout_summary(intel);
   EXPECT_EQ(kernel_layout(runtime().device_info()).work_item_lanes, 8);
 }
 
@@ -61,6 +82,16 @@ TEST(KernelLayout, EnvironmentOverridesAndBadValuesAreNamed)
     KernelLayout k = kernel_layout(runtime().device_info());
     EXPECT_EQ(k.work_item_lanes, 1);
     EXPECT_NE(k.reason.find("BLOBCAST_WORK_ITEM_LANES"), std::string::npos) << k.reason;
+  }
+  {
+    EnvOverride hint("BLOBCAST_INTEL_VEC_LEN_HINT", "1");
+    KernelLayout k = kernel_layout(runtime().device_info());
+    EXPECT_EQ(k.work_item_lanes, 8);
+    EXPECT_EQ(k.intel_vec_len_hint, 1);
+  }
+  {
+    EnvOverride hint("BLOBCAST_INTEL_VEC_LEN_HINT", "16");
+    EXPECT_THROW(kernel_layout(runtime().device_info()), Error);
   }
   for (const char* bad : {"3", "0", "32", "eight", "8x"}) {
     LanesOverride force(bad);
@@ -96,17 +127,20 @@ size_t pixels_that_differ(const RenderedImage& a, const RenderedImage& b, double
   return differ;
 }
 
-class EveryLayout : public ::testing::TestWithParam<std::tuple<const char*, int>> {};
+class EveryLayout : public ::testing::TestWithParam<std::tuple<const char*, const char*, int>> {};
 
 TEST_P(EveryLayout, CompilesAndRendersTheHostReference)
 {
-  auto [lanes, mode] = GetParam();
+  auto [lanes, hint, mode] = GetParam();
   LanesOverride force(lanes);
+  EnvOverride force_hint("BLOBCAST_INTEL_VEC_LEN_HINT", hint);  // PoCL ignores the Intel attribute
   Scene scene = crowded_scene(BC_KERNEL_POLY6, mode);
   FrameSetup frame = prepare_frame(scene);
   DeviceRenderer renderer(runtime());
   RenderedImage dev = renderer.render(frame);
   EXPECT_NE(renderer.build_options().find(std::string("-DBC_WORK_ITEM_LANES=") + lanes), std::string::npos)
+      << renderer.build_options();
+  EXPECT_EQ(renderer.build_options().find("-DBC_INTEL_VEC_LEN_HINT=1") != std::string::npos, std::string(hint) == "1")
       << renderer.build_options();
   ReferenceImage host = render_reference(frame, Precision::Float, false);
   const size_t pixels = dev.pixels.size();
@@ -119,16 +153,17 @@ TEST_P(EveryLayout, CompilesAndRendersTheHostReference)
 }
 
 INSTANTIATE_TEST_SUITE_P(ForcedOnPoCL, EveryLayout,
-                         ::testing::Combine(::testing::Values("1", "2", "4", "8", "16"),
+                         ::testing::Combine(::testing::Values("1", "2", "4", "8", "16"), ::testing::Values("0", "1"),
                                             ::testing::Values(BC_MODE_SUM, BC_MODE_RATIO)),
-                         [](const ::testing::TestParamInfo<std::tuple<const char*, int>>& info) {
-                           return std::string("lanes") + std::get<0>(info.param) + "_" +
-                                  mode_name(std::get<1>(info.param));
+                         [](const ::testing::TestParamInfo<std::tuple<const char*, const char*, int>>& info) {
+                           return std::string("lanes") + std::get<0>(info.param) + "_hint" + std::get<1>(info.param) +
+                                  "_" + mode_name(std::get<2>(info.param));
                          });
 
 TEST(KernelLayout, TheRenderLogAndDevicesListShowIt)
 {
   unsetenv("BLOBCAST_WORK_ITEM_LANES");
+  unsetenv("BLOBCAST_INTEL_VEC_LEN_HINT");
   std::filesystem::path dir = BLOBCAST_TEST_OUTPUT_DIR;
   std::string scene = std::string(BLOBCAST_SOURCE_DIR) + "/data/default.json";
   CliRun render = run_blobcast_logged("render " + scene + " --width 32 --height 24 -o " +

@@ -131,9 +131,8 @@ class Args {
 int cmd_devices()
 {
   for (const DeviceInfo& d : list_devices()) {
-    KernelLayout layout = kernel_layout(d);
-    std::printf("[%d] %s | %s | %s | %s | render: %d work-item lanes (%s)\n", d.index, d.platform.c_str(),
-                d.name.c_str(), d.type.c_str(), d.version.c_str(), layout.work_item_lanes, layout.reason.c_str());
+    std::printf("[%d] %s | %s | %s | %s | render: %s\n", d.index, d.platform.c_str(), d.name.c_str(),
+                d.type.c_str(), d.version.c_str(), layout_summary(kernel_layout(d)).c_str());
   }
   return 0;
 }

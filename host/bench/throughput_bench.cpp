@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 
 #include "bench/split_mix.h"
 #include "core/error.h"
@@ -150,11 +151,12 @@ std::vector<ThroughputRow> run_throughput(ClRuntime& rt, const ThroughputWorkloa
   ThroughputRow nbd{"hot loop (bounds)", "native C++ -O3 -march=native, 2 threads", hot_terms};
   nbd.seconds = native_best(native_bound_seconds, nbd.checksum);
 
-  cl_program program = rt.program("term_throughput.cl", {{"BC_KERNEL", std::to_string(BC_KERNEL_BLOB)},
-                                                         {"BC_MODE", std::to_string(BC_MODE_SUM)},
-                                                         {"BC_METHOD", std::to_string(BC_METHOD_NEWTON_INTERVAL)},
-                                                         {"BC_RAY_CAPACITY", std::to_string(kCapacity)},
-                                                         {"BC_WORK_ITEM_LANES", std::to_string(kernel_layout(rt.device_info()).work_item_lanes)}});
+  std::map<std::string, std::string> defines = {{"BC_KERNEL", std::to_string(BC_KERNEL_BLOB)},
+                                                {"BC_MODE", std::to_string(BC_MODE_SUM)},
+                                                {"BC_METHOD", std::to_string(BC_METHOD_NEWTON_INTERVAL)},
+                                                {"BC_RAY_CAPACITY", std::to_string(kCapacity)}};
+  add_layout_defines(kernel_layout(rt.device_info()), defines);  // the render's layout on this device
+  cl_program program = rt.program("term_throughput.cl", defines);
   Buffer params, nodes, points, dir_buf, caches, counts, spans, out_brute, out_hot, out_bound;
   make(rt, params, sizeof p, &p);
   make(rt, nodes, in.nodes.size() * sizeof(Node), in.nodes.data());

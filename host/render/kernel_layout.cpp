@@ -5,15 +5,34 @@
 #include "core/error.h"
 
 namespace bc {
+namespace {
+
+// $name, when set and not empty, as one of `allowed`; -1 when unset.
+int override_from(const char* name, std::initializer_list<int> allowed, const char* meaning)
+{
+  const char* env = std::getenv(name);
+  if (!env || !*env) return -1;
+  std::string v = env, list;
+  for (int a : allowed) {
+    if (v == std::to_string(a)) return a;
+    list += (list.empty() ? "" : ", ") + std::to_string(a);
+  }
+  fail("$", name, ": '", v, "' is not one of ", list, " (", meaning, ")");
+}
+
+}  // namespace
 
 KernelLayout kernel_layout_for(const std::string& platform, const std::string& type)
 {
-  // Measured (README, "Performance portability"): the 24k-particle SPH frame on this Xeon,
-  // PoCL 8 lanes faster than 1, Intel's CPU runtime 1 lane several times faster than 8.
+  // Measured (README, "More than one OpenCL"): on this Xeon, PoCL is fastest with 8 lanes;
+  // Intel's CPU runtime with the hint and 8 lanes, several times faster on dense scenes than
+  // vectorised across work-items, with 8 lanes or 1.
   KernelLayout k;
   if (platform.find("Portable Computing Language") != std::string::npos && type == "CPU") {
-    k.work_item_lanes = 8;
     k.reason = "PoCL CPU: vectorises loops inside a work-item";
+  } else if (platform.find("Intel(R) OpenCL") != std::string::npos && type == "CPU") {
+    k.intel_vec_len_hint = 1;
+    k.reason = "Intel CPU: intel_vec_len_hint(1), loops inside a work-item vectorised";
   } else {
     k.work_item_lanes = 1;
     k.reason = platform + " " + type + ": vectorises across work-items";
@@ -24,14 +43,25 @@ KernelLayout kernel_layout_for(const std::string& platform, const std::string& t
 KernelLayout kernel_layout(const DeviceInfo& device)
 {
   KernelLayout k = kernel_layout_for(device.platform, device.type);
-  if (const char* env = std::getenv("BLOBCAST_WORK_ITEM_LANES"); env && *env) {
-    std::string v = env;
-    if (v != "1" && v != "2" && v != "4" && v != "8" && v != "16")
-      fail("$BLOBCAST_WORK_ITEM_LANES: '", v, "' is not one of 1, 2, 4, 8, 16 (partial sums per work-item)");
-    k.work_item_lanes = std::atoi(v.c_str());
-    k.reason = "forced by $BLOBCAST_WORK_ITEM_LANES";
-  }
+  int lanes = override_from("BLOBCAST_WORK_ITEM_LANES", {1, 2, 4, 8, 16}, "partial sums per work-item");
+  int hint = override_from("BLOBCAST_INTEL_VEC_LEN_HINT", {0, 1}, "0: no intel_vec_len_hint attribute");
+  if (lanes >= 0) k.work_item_lanes = lanes;
+  if (hint >= 0) k.intel_vec_len_hint = hint;
+  if (lanes >= 0 || hint >= 0) k.reason = "forced by $BLOBCAST_WORK_ITEM_LANES / $BLOBCAST_INTEL_VEC_LEN_HINT";
   return k;
+}
+
+void add_layout_defines(const KernelLayout& layout, std::map<std::string, std::string>& defines)
+{
+  defines["BC_WORK_ITEM_LANES"] = std::to_string(layout.work_item_lanes);
+  if (layout.intel_vec_len_hint > 0) defines["BC_INTEL_VEC_LEN_HINT"] = std::to_string(layout.intel_vec_len_hint);
+}
+
+std::string layout_summary(const KernelLayout& layout)
+{
+  return std::to_string(layout.work_item_lanes) + " work-item lanes" +
+         (layout.intel_vec_len_hint ? ", intel_vec_len_hint(" + std::to_string(layout.intel_vec_len_hint) + ")" : "") +
+         " (" + layout.reason + ")";
 }
 
 }  // namespace bc
