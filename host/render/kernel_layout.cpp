@@ -44,7 +44,7 @@ KernelLayout kernel_layout(const DeviceInfo& device)
 {
   KernelLayout k = kernel_layout_for(device.platform, device.type);
   int lanes = override_from("BLOBCAST_WORK_ITEM_LANES", {1, 2, 4, 8, 16}, "partial sums per work-item");
-  int hint = override_from("BLOBCAST_INTEL_VEC_LEN_HINT", {0, 1}, "0: no intel_vec_len_hint attribute");
+  int hint = override_from("BLOBCAST_INTEL_VEC_LEN_HINT", {0, 1, 4, 8, 16}, "0: no intel_vec_len_hint attribute");
   if (lanes >= 0) k.work_item_lanes = lanes;
   if (hint >= 0) k.intel_vec_len_hint = hint;
   if (lanes >= 0 || hint >= 0) k.reason = "forced by $BLOBCAST_WORK_ITEM_LANES / $BLOBCAST_INTEL_VEC_LEN_HINT";
