@@ -24,8 +24,17 @@ typedef struct {
   real s;      /* strength */
 } RayNode;
 
+/* The cache holds its node records as four arrays, one per field, not one array of RayNode:
+ * where an implementation vectorises across work-items (Intel's CPU runtime, GPUs), it keeps a
+ * private array of scalars indexed alike in every work-item as one vector per element, so that
+ * reading element i of 16 rays is one vector load; an array of structs it reads lane by lane
+ * (a gather per field). Inside one work-item (PoCL) the lane loops read consecutive elements of
+ * each array, unit stride. ray_cached and ray_cache_put are the only accesses. */
 typedef struct {
-  RayNode rec[BC_RAY_CAPACITY];
+  real rec_b[BC_RAY_CAPACITY];
+  real rec_inv_r2[BC_RAY_CAPACITY];
+  real rec_hq[BC_RAY_CAPACITY];
+  real rec_s[BC_RAY_CAPACITY];
   real hull_in[BC_RAY_CAPACITY];  /* hull span on the ray; BC_REAL_MAX: no hull */
   real hull_out[BC_RAY_CAPACITY];
   real guess[BC_RAY_CAPACITY];    /* Blinn-style initial guess: entry of the node's own iso-sphere */
@@ -41,6 +50,24 @@ typedef struct {
   uint list_count;
   uint evaluations;
 } RaySet;
+
+BC_FN RayNode ray_cached(const RaySet* rs, int i)
+{
+  RayNode r;
+  r.b = rs->rec_b[i];
+  r.inv_r2 = rs->rec_inv_r2[i];
+  r.hq = rs->rec_hq[i];
+  r.s = rs->rec_s[i];
+  return r;
+}
+
+BC_FN void ray_cache_put(RaySet* rs, int i, RayNode r)
+{
+  rs->rec_b[i] = r.b;
+  rs->rec_inv_r2[i] = r.inv_r2;
+  rs->rec_hq[i] = r.hq;
+  rs->rec_s[i] = r.s;
+}
 
 typedef struct {
   real t;
@@ -161,7 +188,7 @@ BC_FN void accum_cache(BC_CONSTANT const RenderParams* p, const RaySet* rs, real
   int full = rs->count - rs->count % BC_LANES;
   for (int base = 0; base < full; base += BC_LANES)
     for (int l = 0; l < BC_LANES; ++l) {
-      RayNode r = rs->rec[base + l];
+      RayNode r = ray_cached(rs, base + l);
       real dt = t - r.b;
       real q = dt * dt * r.inv_r2 + r.hq;
       real k, dk;
@@ -181,7 +208,7 @@ BC_FN void accum_cache(BC_CONSTANT const RenderParams* p, const RaySet* rs, real
     a->s2 += s2[l];
     a->d2 += d2[l];
   }
-  for (int i = full; i < rs->count; ++i) accum_point(p, a, rs->rec[i], t);
+  for (int i = full; i < rs->count; ++i) accum_point(p, a, ray_cached(rs, i), t);
 }
 
 /* g = F(t) - T and dg/dt. */
@@ -395,7 +422,7 @@ BC_FN void bound_cache_values(BC_CONSTANT const RenderParams* p, BoundRounding b
   int full = rs->count - rs->count % BC_LANES;
   for (int base = 0; base < full; base += BC_LANES)
     for (int l = 0; l < BC_LANES; ++l) {
-      RayNode r = rs->rec[base + l];
+      RayNode r = ray_cached(rs, base + l);
       real d_near = clamp(r.b, ta, tb) - r.b;
       real d_far = fmax(fabs(ta - r.b), fabs(tb - r.b));
       real qmin = d_near * d_near * r.inv_r2 + r.hq;
@@ -430,7 +457,7 @@ BC_FN void bound_cache_values(BC_CONSTANT const RenderParams* p, BoundRounding b
       if (a != 4) acc[a] += lane[a][l];
     acc[4] = fmax(acc[4], lane[4][l]);
   }
-  for (int i = full; i < rs->count; ++i) accum_bound(p, br, rs->rec[i], ta, tb, 0, 0, acc);
+  for (int i = full; i < rs->count; ++i) accum_bound(p, br, ray_cached(rs, i), ta, tb, 0, 0, acc);
 }
 
 BC_FN void bound_pass(BC_CONSTANT const RenderParams* p, BoundRounding br, RaySet* rs, real ta, real tb, int pass,
@@ -439,7 +466,7 @@ BC_FN void bound_pass(BC_CONSTANT const RenderParams* p, BoundRounding br, RaySe
   if (!rs->streaming && pass == 0) {
     bound_cache_values(p, br, rs, ta, tb, acc);
   } else if (!rs->streaming) {
-    for (int i = 0; i < rs->count; ++i) accum_bound(p, br, rs->rec[i], ta, tb, pass, f, acc);
+    for (int i = 0; i < rs->count; ++i) accum_bound(p, br, ray_cached(rs, i), ta, tb, pass, f, acc);
   } else {
     for (uint i = 0; i < rs->list_count; ++i) {
       RayNode r;
@@ -558,7 +585,7 @@ BC_FN int ray_gather(RaySet* rs, real w0, real w1, real* hull_begin, real* hull_
     }
     if (h < solo * solo) guess = r.b - sqrt(solo * solo - h);
     if (n < BC_RAY_CAPACITY) {
-      rs->rec[n] = r;
+      ray_cache_put(rs, n, r);
       rs->hull_in[n] = hin;
       rs->hull_out[n] = hout;
       rs->guess[n] = guess;
@@ -616,7 +643,7 @@ BC_FN int solve_cluster(BC_CONSTANT const RenderParams* p, RaySet* rs, int first
     } else { /* inside: guess the exits of the nodes' own iso-spheres (mirror of the entry) */
       for (int k = first; k < last && k < first + BC_NEWTON_GUESSES && !found; ++k) {
         int c = rs->order[k];
-        found = newton_solve(p, rs, clamp(2 * rs->rec[c].b - rs->guess[c], A, B), A, B, &res->iterations, root);
+        found = newton_solve(p, rs, clamp(2 * rs->rec_b[c] - rs->guess[c], A, B), A, B, &res->iterations, root);
       }
     }
   }

@@ -116,7 +116,7 @@ void load_cache(const NativeInputs& in, size_t r, nb::RaySet& rs)
   rs.evaluations = 0;
   for (int i = 0; i < rs.count; ++i) {
     const float* c = &in.ray_caches[(r * in.capacity + i) * 4];
-    rs.rec[i] = {c[0], c[1], c[2], c[3]};
+    nb::ray_cache_put(&rs, i, {c[0], c[1], c[2], c[3]});
   }
 }
 }  // namespace
