@@ -91,7 +91,11 @@ TEST(KernelLayout, EnvironmentOverridesAndBadValuesAreNamed)
   }
   {
     EnvOverride hint("BLOBCAST_INTEL_VEC_LEN_HINT", "16");
-    EXPECT_THROW(kernel_layout(runtime().device_info()), Error);
+    EXPECT_EQ(kernel_layout(runtime().device_info()).intel_vec_len_hint, 16);
+  }
+  for (const char* bad : {"3", "2", "32", "one"}) {
+    EnvOverride hint("BLOBCAST_INTEL_VEC_LEN_HINT", bad);
+    EXPECT_THROW(kernel_layout(runtime().device_info()), Error) << bad;
   }
   for (const char* bad : {"3", "0", "32", "eight", "8x"}) {
     LanesOverride force(bad);
@@ -140,8 +144,11 @@ TEST_P(EveryLayout, CompilesAndRendersTheHostReference)
   RenderedImage dev = renderer.render(frame);
   EXPECT_NE(renderer.build_options().find(std::string("-DBC_WORK_ITEM_LANES=") + lanes), std::string::npos)
       << renderer.build_options();
-  EXPECT_EQ(renderer.build_options().find("-DBC_INTEL_VEC_LEN_HINT=1") != std::string::npos, std::string(hint) == "1")
-      << renderer.build_options();
+  if (std::string(hint) == "0")
+    EXPECT_EQ(renderer.build_options().find("BC_INTEL_VEC_LEN_HINT"), std::string::npos) << renderer.build_options();
+  else
+    EXPECT_NE(renderer.build_options().find(std::string("-DBC_INTEL_VEC_LEN_HINT=") + hint), std::string::npos)
+        << renderer.build_options();
   ReferenceImage host = render_reference(frame, Precision::Float, false);
   const size_t pixels = dev.pixels.size();
   ASSERT_GT(dev.stats.hits, pixels / 10) << "the scene must cover the screen";
@@ -153,7 +160,7 @@ TEST_P(EveryLayout, CompilesAndRendersTheHostReference)
 }
 
 INSTANTIATE_TEST_SUITE_P(ForcedOnPoCL, EveryLayout,
-                         ::testing::Combine(::testing::Values("1", "2", "4", "8", "16"), ::testing::Values("0", "1"),
+                         ::testing::Combine(::testing::Values("1", "2", "4", "8", "16"), ::testing::Values("0", "1", "16"),
                                             ::testing::Values(BC_MODE_SUM, BC_MODE_RATIO)),
                          [](const ::testing::TestParamInfo<std::tuple<const char*, const char*, int>>& info) {
                            return std::string("lanes") + std::get<0>(info.param) + "_hint" + std::get<1>(info.param) +
