@@ -132,7 +132,7 @@ int cmd_devices()
 {
   for (const DeviceInfo& d : list_devices()) {
     std::printf("[%d] %s | %s | %s | %s | render: %s\n", d.index, d.platform.c_str(), d.name.c_str(),
-                d.type.c_str(), d.version.c_str(), layout_summary(kernel_layout(d)).c_str());
+                d.type.c_str(), d.version.c_str(), device_layout_summary(d).c_str());
   }
   return 0;
 }

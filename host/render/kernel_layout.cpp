@@ -3,6 +3,7 @@
 #include <cstdlib>
 
 #include "core/error.h"
+#include "core/shared_types_host.h"
 
 namespace bc {
 namespace {
@@ -22,17 +23,23 @@ int override_from(const char* name, std::initializer_list<int> allowed, const ch
 
 }  // namespace
 
-KernelLayout kernel_layout_for(const std::string& platform, const std::string& type)
+KernelLayout kernel_layout_for(const std::string& platform, const std::string& type, int field_kernel)
 {
-  // Measured (README, "More than one OpenCL"): on this Xeon, PoCL is fastest with 8 lanes;
-  // Intel's CPU runtime with the hint and 8 lanes, several times faster on dense scenes than
-  // vectorised across work-items, with 8 lanes or 1.
+  // Measured (README, "More than one OpenCL"): on this Xeon, PoCL is fastest with 8 lanes.
+  // Intel's CPU runtime: across work-items with 1 lane (its own way) on the SPH frames, the SPH
+  // bunny (cubic) and bench scale's blocks (blob), where the interval bounds' loop runs several
+  // times faster than with the hint; with intel_vec_len_hint(1) and 8 lanes on the dense poly6
+  // cluster (1.5x faster there). Profiles not measured (wyvill, blinn) get the runtime's way.
   KernelLayout k;
+  bool intel_cpu = platform.find("Intel(R) OpenCL") != std::string::npos && type == "CPU";
   if (platform.find("Portable Computing Language") != std::string::npos && type == "CPU") {
     k.reason = "PoCL CPU: vectorises loops inside a work-item";
-  } else if (platform.find("Intel(R) OpenCL") != std::string::npos && type == "CPU") {
+  } else if (intel_cpu && field_kernel == BC_KERNEL_POLY6) {
     k.intel_vec_len_hint = 1;
-    k.reason = "Intel CPU: intel_vec_len_hint(1), loops inside a work-item vectorised";
+    k.reason = "Intel CPU, poly6: intel_vec_len_hint(1), loops inside a work-item vectorised (measured table)";
+  } else if (intel_cpu) {
+    k.work_item_lanes = 1;
+    k.reason = "Intel CPU: vectorised across work-items (measured table; poly6: intel_vec_len_hint(1))";
   } else {
     k.work_item_lanes = 1;
     k.reason = platform + " " + type + ": vectorises across work-items";
@@ -40,9 +47,9 @@ KernelLayout kernel_layout_for(const std::string& platform, const std::string& t
   return k;
 }
 
-KernelLayout kernel_layout(const DeviceInfo& device)
+KernelLayout kernel_layout(const DeviceInfo& device, int field_kernel)
 {
-  KernelLayout k = kernel_layout_for(device.platform, device.type);
+  KernelLayout k = kernel_layout_for(device.platform, device.type, field_kernel);
   int lanes = override_from("BLOBCAST_WORK_ITEM_LANES", {1, 2, 4, 8, 16}, "partial sums per work-item");
   int hint = override_from("BLOBCAST_INTEL_VEC_LEN_HINT", {0, 1, 4, 8, 16}, "0: no intel_vec_len_hint attribute");
   if (lanes >= 0) k.work_item_lanes = lanes;
@@ -62,6 +69,15 @@ std::string layout_summary(const KernelLayout& layout)
   return std::to_string(layout.work_item_lanes) + " work-item lanes" +
          (layout.intel_vec_len_hint ? ", intel_vec_len_hint(" + std::to_string(layout.intel_vec_len_hint) + ")" : "") +
          " (" + layout.reason + ")";
+}
+
+std::string device_layout_summary(const DeviceInfo& device)
+{
+  KernelLayout any = kernel_layout(device), poly6 = kernel_layout(device, BC_KERNEL_POLY6);
+  std::string line = layout_summary(any);
+  if (poly6.work_item_lanes != any.work_item_lanes || poly6.intel_vec_len_hint != any.intel_vec_len_hint)
+    line += "; poly6: " + layout_summary(poly6);
+  return line;
 }
 
 }  // namespace bc

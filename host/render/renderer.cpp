@@ -133,7 +133,7 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
   auto t_build = Clock::now();
   std::map<std::string, std::string> defines = variant_defines(fs, stats.longest_list);
   // The device's loop layout (kernel_layout.h): part of the variant, so it shows in the log.
-  add_layout_defines(kernel_layout(runtime_.device_info()), defines);
+  add_layout_defines(kernel_layout(runtime_.device_info(), p.kernel_family), defines);
   cl_program program = runtime_.program("render_tiles.cl", defines);
   build_options_ = runtime_.last_build_options();
   double build_seconds = seconds_since(t_build);
