@@ -39,7 +39,7 @@ KernelLayout kernel_layout_for(const std::string& platform, const std::string& t
     k.reason = "Intel CPU, poly6: intel_vec_len_hint(1), loops inside a work-item vectorised (measured table)";
   } else if (intel_cpu) {
     k.work_item_lanes = 1;
-    k.reason = "Intel CPU: vectorised across work-items (measured table; poly6: intel_vec_len_hint(1))";
+    k.reason = "Intel CPU: vectorised across work-items (measured table)";
   } else {
     k.work_item_lanes = 1;
     k.reason = platform + " " + type + ": vectorises across work-items";
@@ -66,7 +66,7 @@ void add_layout_defines(const KernelLayout& layout, std::map<std::string, std::s
 
 std::string layout_summary(const KernelLayout& layout)
 {
-  return std::to_string(layout.work_item_lanes) + " work-item lanes" +
+  return std::to_string(layout.work_item_lanes) + (layout.work_item_lanes == 1 ? " work-item lane" : " work-item lanes") +
          (layout.intel_vec_len_hint ? ", intel_vec_len_hint(" + std::to_string(layout.intel_vec_len_hint) + ")" : "") +
          " (" + layout.reason + ")";
 }
