@@ -27,6 +27,7 @@
 #include "core/module_loader.h"
 #include "io/atomic_file.h"
 #include "io/image_output.h"
+#include "render/kernel_layout.h"
 #include "scene/scene.h"
 #include "sim_command.h"
 
@@ -112,8 +113,8 @@ int cmd_devices(const std::vector<std::string>& args)
 {
   if (!OptionTable("devices", kDevicesUsage).parse(args)) return 0;
   for (const DeviceInfo& d : list_devices())
-    std::printf("[%d] %s | %s | %s | %s\n", d.index, d.platform.c_str(), d.name.c_str(), d.type.c_str(),
-                d.version.c_str());
+    std::printf("[%d] %s | %s | %s | %s | render: %s\n", d.index, d.platform.c_str(), d.name.c_str(),
+                d.type.c_str(), d.version.c_str(), device_layout_summary(d).c_str());
   return 0;
 }
 

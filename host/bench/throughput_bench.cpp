@@ -5,9 +5,11 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 
 #include "bench/split_mix.h"
 #include "core/error.h"
+#include "render/kernel_layout.h"
 
 namespace bc {
 namespace {
@@ -149,10 +151,12 @@ std::vector<ThroughputRow> run_throughput(ClRuntime& rt, const ThroughputWorkloa
   ThroughputRow nbd{"hot loop (bounds)", "native C++ -O3 -march=native, 2 threads", hot_terms};
   nbd.seconds = native_best(native_bound_seconds, nbd.checksum);
 
-  cl_program program = rt.program("term_throughput.cl", {{"BC_KERNEL", std::to_string(BC_KERNEL_BLOB)},
-                                                         {"BC_MODE", std::to_string(BC_MODE_SUM)},
-                                                         {"BC_METHOD", std::to_string(BC_METHOD_NEWTON_INTERVAL)},
-                                                         {"BC_RAY_CAPACITY", std::to_string(kCapacity)}});
+  std::map<std::string, std::string> defines = {{"BC_KERNEL", std::to_string(BC_KERNEL_BLOB)},
+                                                {"BC_MODE", std::to_string(BC_MODE_SUM)},
+                                                {"BC_METHOD", std::to_string(BC_METHOD_NEWTON_INTERVAL)},
+                                                {"BC_RAY_CAPACITY", std::to_string(kCapacity)}};
+  add_layout_defines(kernel_layout(rt.device_info(), BC_KERNEL_BLOB), defines);  // the render's layout for blob
+  cl_program program = rt.program("term_throughput.cl", defines);
   Buffer params, nodes, points, dir_buf, caches, counts, spans, out_brute, out_hot, out_bound;
   make(rt, params, sizeof p, &p);
   make(rt, nodes, in.nodes.size() * sizeof(Node), in.nodes.data());

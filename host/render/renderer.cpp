@@ -10,6 +10,7 @@
 #include "core/parallel_rows.h"
 #include "core/srgb_encoding.h"
 #include "render/device_binning.h"
+#include "render/kernel_layout.h"
 
 namespace bc {
 namespace {
@@ -114,7 +115,10 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
   }
 
   auto t_build = Clock::now();
-  cl_program program = runtime_.program("render_tiles.cl", variant_defines(fs, stats.longest_list));
+  std::map<std::string, std::string> defines = variant_defines(fs, stats.longest_list);
+  // The device's loop layout (kernel_layout.h): part of the variant, so it shows in the log.
+  add_layout_defines(kernel_layout(runtime_.device_info(), p.kernel_family), defines);
+  cl_program program = runtime_.program("render_tiles.cl", defines);
   build_options_ = runtime_.last_build_options();
   double build_seconds = seconds_since(t_build);
   ClKernel kernel = make_kernel(program, "render_tiles");
