@@ -8,6 +8,7 @@
 #include <map>
 
 #include "bench/split_mix.h"
+#include "cl/cl_objects.h"
 #include "core/error.h"
 #include "render/kernel_layout.h"
 
@@ -18,29 +19,10 @@ using Clock = std::chrono::steady_clock;
 constexpr int kCapacity = 64;  // BC_RAY_CAPACITY for both sides (ray_math.h's default)
 constexpr double kSpacing = 0.55;
 
-template <typename T, cl_int (*Release)(T)>
-struct Handle {
-  T h = nullptr;
-  ~Handle()
-  {
-    if (h) Release(h);
-  }
-};
-using Buffer = Handle<cl_mem, clReleaseMemObject>;
-using Kernel = Handle<cl_kernel, clReleaseKernel>;
-
-void make(ClRuntime& rt, Buffer& b, size_t bytes, const void* data)
+// The workload's buffers: inputs copied, outputs (and the gathered caches) read-write.
+void make(ClRuntime& rt, ClBuffer& b, size_t bytes, const void* data, const char* what, size_t& total)
 {
-  cl_int err = CL_SUCCESS;
-  b.h = clCreateBuffer(rt.context(), data ? CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR : CL_MEM_READ_WRITE, bytes,
-                       const_cast<void*>(data), &err);
-  cl_check(err, "clCreateBuffer(bench throughput)");
-}
-
-template <typename T>
-void arg(cl_kernel k, cl_uint i, const T& v)
-{
-  cl_check(clSetKernelArg(k, i, sizeof(T), &v), "clSetKernelArg(bench throughput)");
+  make_buffer(rt, b, bytes, data, what, "use a smaller block (--block)", total, data == nullptr);
 }
 
 // Work-items per group: small enough that each work-item's private ray cache fits (PoCL
@@ -54,8 +36,7 @@ double time_kernel(ClRuntime& rt, cl_kernel k, size_t global, int repeats)
   double best = std::numeric_limits<double>::max();
   for (int r = 0; r <= repeats; ++r) {
     auto t0 = Clock::now();
-    cl_check(clEnqueueNDRangeKernel(rt.queue(), k, 1, nullptr, &global, &local, 0, nullptr, nullptr),
-             "clEnqueueNDRangeKernel(bench throughput)");
+    enqueue_1d(rt, k, global, local, "bench throughput");
     cl_check(clFinish(rt.queue()), "clFinish(bench throughput)");
     double s = std::chrono::duration<double>(Clock::now() - t0).count();
     if (r > 0) best = std::min(best, s);
@@ -66,8 +47,7 @@ double time_kernel(ClRuntime& rt, cl_kernel k, size_t global, int repeats)
 double read_sum(ClRuntime& rt, cl_mem buf, size_t n)
 {
   std::vector<float> v(n);
-  cl_check(clEnqueueReadBuffer(rt.queue(), buf, CL_TRUE, 0, n * sizeof(float), v.data(), 0, nullptr, nullptr),
-           "clEnqueueReadBuffer(bench throughput)");
+  read_buffer(rt, buf, n * sizeof(float), v.data(), "bench throughput sums");
   double s = 0;
   for (float x : v) s += x;
   return s;
@@ -157,45 +137,32 @@ std::vector<ThroughputRow> run_throughput(ClRuntime& rt, const ThroughputWorkloa
                                                 {"BC_RAY_CAPACITY", std::to_string(kCapacity)}};
   add_layout_defines(kernel_layout(rt.device_info(), BC_KERNEL_BLOB), defines);  // the render's layout for blob
   cl_program program = rt.program("term_throughput.cl", defines);
-  Buffer params, nodes, points, dir_buf, caches, counts, spans, out_brute, out_hot, out_bound;
-  make(rt, params, sizeof p, &p);
-  make(rt, nodes, in.nodes.size() * sizeof(Node), in.nodes.data());
-  make(rt, points, in.points.size() * sizeof(float), in.points.data());
-  make(rt, dir_buf, dirs.size() * sizeof(float), dirs.data());
-  make(rt, caches, w.rays * kCapacity * 4 * sizeof(float), nullptr);
-  make(rt, counts, w.rays * sizeof(uint32_t), nullptr);
-  make(rt, spans, in.spans.size() * sizeof(float), in.spans.data());
-  make(rt, out_brute, w.points * sizeof(float), nullptr);
-  make(rt, out_hot, w.rays * sizeof(float), nullptr);
-  make(rt, out_bound, w.rays * sizeof(float), nullptr);
-  cl_int err = CL_SUCCESS;
-  Kernel brute, gather, hot, bound;
-  brute.h = clCreateKernel(program, "brute_terms", &err);
-  cl_check(err, "clCreateKernel(brute_terms)");
-  gather.h = clCreateKernel(program, "gather_rays", &err);
-  cl_check(err, "clCreateKernel(gather_rays)");
-  hot.h = clCreateKernel(program, "hot_terms", &err);
-  cl_check(err, "clCreateKernel(hot_terms)");
-  bound.h = clCreateKernel(program, "hot_bounds", &err);
-  cl_check(err, "clCreateKernel(hot_bounds)");
+  ClBuffer params, nodes, points, dir_buf, caches, counts, spans, out_brute, out_hot, out_bound;
+  size_t total = 0;
+  make(rt, params, sizeof p, &p, "render parameters", total);
+  make(rt, nodes, in.nodes.size() * sizeof(Node), in.nodes.data(), "nodes", total);
+  make(rt, points, in.points.size() * sizeof(float), in.points.data(), "points", total);
+  make(rt, dir_buf, dirs.size() * sizeof(float), dirs.data(), "ray directions", total);
+  make(rt, caches, w.rays * kCapacity * 4 * sizeof(float), nullptr, "ray caches", total);
+  make(rt, counts, w.rays * sizeof(uint32_t), nullptr, "ray counts", total);
+  make(rt, spans, in.spans.size() * sizeof(float), in.spans.data(), "ray spans", total);
+  make(rt, out_brute, w.points * sizeof(float), nullptr, "brute-force sums", total);
+  make(rt, out_hot, w.rays * sizeof(float), nullptr, "hot-loop sums", total);
+  make(rt, out_bound, w.rays * sizeof(float), nullptr, "bound sums", total);
+  ClKernel brute = make_kernel(program, "brute_terms"), gather = make_kernel(program, "gather_rays"),
+           hot = make_kernel(program, "hot_terms"), bound = make_kernel(program, "hot_bounds");
   uint32_t node_count = static_cast<uint32_t>(in.nodes.size());
-  arg(brute.h, 0, params.h), arg(brute.h, 1, points.h), arg(brute.h, 2, nodes.h), arg(brute.h, 3, node_count),
-      arg(brute.h, 4, out_brute.h);
-  arg(gather.h, 0, nodes.h), arg(gather.h, 1, node_count), arg(gather.h, 2, dir_buf.h), arg(gather.h, 3, caches.h),
-      arg(gather.h, 4, counts.h);
-  arg(hot.h, 0, params.h), arg(hot.h, 1, caches.h), arg(hot.h, 2, counts.h), arg(hot.h, 3, spans.h),
-      arg(hot.h, 4, w.evaluations), arg(hot.h, 5, out_hot.h);
-  arg(bound.h, 0, params.h), arg(bound.h, 1, caches.h), arg(bound.h, 2, counts.h), arg(bound.h, 3, spans.h),
-      arg(bound.h, 4, w.evaluations), arg(bound.h, 5, out_bound.h);
+  set_args(brute.h, "brute_terms", params.h, points.h, nodes.h, node_count, out_brute.h);
+  set_args(gather.h, "gather_rays", nodes.h, node_count, dir_buf.h, caches.h, counts.h);
+  set_args(hot.h, "hot_terms", params.h, caches.h, counts.h, spans.h, w.evaluations, out_hot.h);
+  set_args(bound.h, "hot_bounds", params.h, caches.h, counts.h, spans.h, w.evaluations, out_bound.h);
 
   ThroughputRow db{"brute-force loop", "device: " + rt.device_info().name, brute_terms};
   db.seconds = time_kernel(rt, brute.h, w.points, w.repeats);
   db.checksum = read_sum(rt, out_brute.h, w.points);
   time_kernel(rt, gather.h, w.rays, 0);
   std::vector<uint32_t> device_counts(w.rays);
-  cl_check(clEnqueueReadBuffer(rt.queue(), counts.h, CL_TRUE, 0, w.rays * sizeof(uint32_t), device_counts.data(), 0,
-                               nullptr, nullptr),
-           "clEnqueueReadBuffer(ray counts)");
+  read_buffer(rt, counts.h, w.rays * sizeof(uint32_t), device_counts.data(), "ray counts");
   if (device_counts != in.ray_counts)
     fail("bench throughput: the device gathered other ray caches than the host (same ray_node_make code)");
   ThroughputRow dh{"hot loop (field_at)", "device: " + rt.device_info().name, hot_terms};
