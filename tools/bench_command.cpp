@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "bench/device_sweep.h"
+#include "app/command_line.h"
 #include "bench/input_bench.h"
 #include "bench/povray_peer.h"
 #include "bench/scale_bench.h"
@@ -95,66 +96,22 @@ size_t count_arg(const std::string& opt, const std::string& v)
 {
   char* end = nullptr;
   unsigned long long x = std::strtoull(v.c_str(), &end, 10);
-  if (v.empty() || v[0] == '-' || *end || x < 1 || x > kMaxNodes) fail(opt, ": '", v, "' is not an integer in 1..", kMaxNodes);
+  if (v.empty() || v[0] == '-' || *end || x < 1 || x > kMaxNodes)
+    usage_fail(opt, ": '", v, "' is not an integer in 1..", kMaxNodes);
   return static_cast<size_t>(x);
 }
 
-int integer_arg(const std::string& opt, const std::string& v)
+// Table entries for node counts: 1..kMaxNodes, or also 0 (none: --brute-max 0, no brute-force rows).
+std::function<void(const std::string&)> count(const char* option, size_t& out)
 {
-  char* end = nullptr;
-  long x = std::strtol(v.c_str(), &end, 10);
-  if (v.empty() || *end || x < 1 || x > 100000) fail(opt, ": '", v, "' is not a positive integer");
-  return static_cast<int>(x);
+  return [option, &out](const std::string& v) { out = count_arg(option, v); };
+}
+std::function<void(const std::string&)> count_or_zero(const char* option, size_t& out)
+{
+  return [option, &out](const std::string& v) { out = v == "0" ? 0 : count_arg(option, v); };
 }
 
-// The option table of one benchmark: what each option sets.
-struct BenchOptions {
-  std::map<std::string, std::function<void(const std::string& option, const std::string& value)>> with_value;
-  std::map<std::string, std::function<void()>> flags;
-  std::function<void(const std::string&)> positional;  // empty: a positional argument is an error
-};
-
-// Table entries that store an option's value.
-using OptionSetter = std::function<void(const std::string& option, const std::string& value)>;
-OptionSetter text(std::string& out)
-{
-  return [&out](const std::string&, const std::string& v) { out = v; };
-}
-OptionSetter integer(int& out)
-{
-  return [&out](const std::string& o, const std::string& v) { out = integer_arg(o, v); };
-}
-OptionSetter count(size_t& out)
-{
-  return [&out](const std::string& o, const std::string& v) { out = count_arg(o, v); };
-}
-OptionSetter count_or_zero(size_t& out)  // 0: none (e.g. --brute-max 0, no brute-force rows)
-{
-  return [&out](const std::string& o, const std::string& v) { out = v == "0" ? 0 : count_arg(o, v); };
-}
-
-// The one option loop of the benchmarks; false when --help printed the usage.
-bool parse_bench_options(const char* bench, int argc, char** argv, int i, const BenchOptions& table)
-{
-  for (; i < argc; ++i) {
-    std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::fputs(kBenchUsage, stdout);
-      return false;
-    }
-    if (auto f = table.flags.find(a); f != table.flags.end()) {
-      f->second();
-    } else if (auto v = table.with_value.find(a); v != table.with_value.end()) {
-      if (i + 1 >= argc) fail(a, ": missing value");
-      v->second(a, argv[++i]);
-    } else if (table.positional && !a.empty() && a[0] != '-') {
-      table.positional(a);
-    } else {
-      fail("bench ", bench, ": unknown option or argument '", a, "' (see blobcast bench --help)");
-    }
-  }
-  return true;
-}
+std::vector<std::string> bench_args(int argc, char** argv, int i) { return std::vector<std::string>(argv + i, argv + argc); }
 
 int bench_tradeoff(int argc, char** argv, int i)
 {
@@ -163,15 +120,15 @@ int bench_tradeoff(int argc, char** argv, int i)
   int width = 0, height = 0, repeats = 3;
   std::vector<size_t> dense;  // bench scale's dense blocks
   bool ambient_sweep = false;
-  BenchOptions table;
-  table.with_value = {{"--csv", text(csv)},           {"--plot", text(plot)},     {"--device", text(device)},
-                      {"--width", integer(width)},    {"--height", integer(height)}, {"--repeats", integer(repeats)},
-                      {"--dense", [&](const std::string& o, const std::string& v) { dense.push_back(count_arg(o, v)); }}};
-  table.flags = {{"--ambient-sweep", [&] { ambient_sweep = true; }}};
-  table.positional = [&](const std::string& a) { scenes.push_back(a); };
-  if (!parse_bench_options("tradeoff", argc, argv, i, table)) return 0;
-  if (scenes.empty() && dense.empty()) fail("bench tradeoff: no scene given (see blobcast bench --help)");
-  if (csv.empty() && plot.empty()) fail("bench tradeoff: give --csv OUT.csv and/or --plot OUT.png");
+  OptionTable t("bench tradeoff", kBenchUsage);
+  t.text("--csv", csv).text("--plot", plot).text("--device", device)
+      .integer("--width", width, 1, 100000).integer("--height", height, 1, 100000).integer("--repeats", repeats, 1, 100000)
+      .value("--dense", [&](const std::string& v) { dense.push_back(count_arg("--dense", v)); })
+      .flag("--ambient-sweep", [&] { ambient_sweep = true; })
+      .positional([&](const std::string& a) { scenes.push_back(a); });
+  if (!t.parse(bench_args(argc, argv, i))) return 0;
+  if (scenes.empty() && dense.empty()) usage_fail("bench tradeoff: no scene given (see blobcast bench --help)");
+  if (csv.empty() && plot.empty()) usage_fail("bench tradeoff: give --csv OUT.csv and/or --plot OUT.png");
   ClRuntime runtime(device);
   std::printf("bench tradeoff: device: %s\n", runtime.description().c_str());
   std::vector<Scene> loaded;
@@ -223,13 +180,12 @@ int bench_scale(int argc, char** argv, int i)
   std::string csv, device;
   size_t max_n = 100000;
   bool povray = true;
-  BenchOptions table;
-  table.with_value = {{"--csv", text(csv)},           {"--device", text(device)},        {"--max-n", count(max_n)},
-                      {"--brute-max", count_or_zero(opt.brute_max)}, {"--size", integer(opt.size)}, {"--repeats", integer(opt.repeats)},
-                      {"--povray-dir", text(opt.povray_dir)}, {"--povray-min", count(opt.povray_min)}};
-  table.flags = {{"--no-povray", [&] { povray = false; }}};
-  if (!parse_bench_options("scale", argc, argv, i, table)) return 0;
-  if (opt.size > kMaxImageSide) fail("--size: ", opt.size, " exceeds ", kMaxImageSide);
+  OptionTable t("bench scale", kBenchUsage);
+  t.text("--csv", csv).text("--device", device).value("--max-n", count("--max-n", max_n))
+      .value("--brute-max", count_or_zero("--brute-max", opt.brute_max)).integer("--size", opt.size, 1, kMaxImageSide)
+      .integer("--repeats", opt.repeats, 1, 100000).text("--povray-dir", opt.povray_dir)
+      .value("--povray-min", count("--povray-min", opt.povray_min)).flag("--no-povray", [&] { povray = false; });
+  if (!t.parse(bench_args(argc, argv, i))) return 0;
   opt.counts.clear();
   for (size_t n = 100; n <= max_n; n *= 10) opt.counts.push_back(n);
   if (opt.counts.empty()) fail("--max-n: ", max_n, " is below the smallest N, 100");
@@ -276,15 +232,12 @@ int bench_throughput(int argc, char** argv, int i)
 {
   ThroughputWorkload w;
   std::string device;
-  BenchOptions table;
-  table.with_value = {{"--device", [&](const std::string&, const std::string& v) { device = v; }},
-                      {"--block", integer(w.block_side)},
-                      {"--repeats", integer(w.repeats)},
-                      {"--evaluations", [&](const std::string& o, const std::string& v) {
-                         w.evaluations = static_cast<uint32_t>(integer_arg(o, v));
-                       }}};
-  if (!parse_bench_options("throughput", argc, argv, i, table)) return 0;
-  if (w.block_side < 2 || w.block_side > 200) fail("--block: ", w.block_side, " is not in 2..200");
+  OptionTable t("bench throughput", kBenchUsage);
+  t.text("--device", device).integer("--block", w.block_side, 2, 200).integer("--repeats", w.repeats, 1, 100000)
+      .value("--evaluations", [&](const std::string& v) {
+        w.evaluations = static_cast<uint32_t>(parse_integer("--evaluations", v, 1, 100000));
+      });
+  if (!t.parse(bench_args(argc, argv, i))) return 0;
   std::vector<std::string> selectors = bench_device_selectors(device), names;
   std::vector<std::vector<ThroughputRow>> per_device;
   for (const std::string& selector : selectors) {
@@ -311,10 +264,10 @@ int bench_throughput(int argc, char** argv, int i)
 int bench_input(int argc, char** argv, int i)
 {
   InputBenchOptions opt;
-  BenchOptions table;
-  table.with_value = {{"--nodes", count(opt.nodes)}, {"--particles", count(opt.particles)},
-                      {"--repeats", integer(opt.repeats)}, {"--dir", text(opt.dir)}};
-  if (!parse_bench_options("input", argc, argv, i, table)) return 0;
+  OptionTable t("bench input", kBenchUsage);
+  t.value("--nodes", count("--nodes", opt.nodes)).value("--particles", count("--particles", opt.particles))
+      .integer("--repeats", opt.repeats, 1, 100000).text("--dir", opt.dir);
+  if (!t.parse(bench_args(argc, argv, i))) return 0;
   print_input_bench_table(run_input_bench(opt, true));
   return 0;
 }
@@ -357,16 +310,16 @@ int bench_twins(int argc, char** argv, int i)
   size_t dense = 0;
   int size = 512;
   bool xyz = false;
-  BenchOptions table;
-  table.with_value = {{"--out", text(prefix)}, {"--dense", count(dense)}, {"--size", integer(size)}};
-  table.flags = {{"--xyz", [&] { xyz = true; }}};
-  table.positional = [&](const std::string& a) {
-    if (!scene_path.empty()) fail("bench twins: one scene at a time ('", scene_path, "' and '", a, "')");
-    scene_path = a;
-  };
-  if (!parse_bench_options("twins", argc, argv, i, table)) return 0;
-  if (prefix.empty()) fail("bench twins: give --out PREFIX (see blobcast bench --help)");
-  if (scene_path.empty() == (dense == 0)) fail("bench twins: give either a scene file or --dense N");
+  OptionTable t("bench twins", kBenchUsage);
+  t.text("--out", prefix).value("--dense", count("--dense", dense)).integer("--size", size, 1, kMaxImageSide)
+      .flag("--xyz", [&] { xyz = true; })
+      .positional([&](const std::string& a) {
+        if (!scene_path.empty()) usage_fail("bench twins: one scene at a time ('", scene_path, "' and '", a, "')");
+        scene_path = a;
+      });
+  if (!t.parse(bench_args(argc, argv, i))) return 0;
+  if (prefix.empty()) usage_fail("bench twins: give --out PREFIX (see blobcast bench --help)");
+  if (scene_path.empty() == (dense == 0)) usage_fail("bench twins: give either a scene file or --dense N");
   Scene s = dense ? scale_scene(ScaleLayout::Dense, dense, size) : load_scene(scene_path);
   round_centres_to_float(s);
   validate_scene(s);
@@ -394,7 +347,7 @@ int run_bench_command(int argc, char** argv, int first)
   if (what == "throughput") return bench_throughput(argc, argv, first + 1);
   if (what == "input") return bench_input(argc, argv, first + 1);
   if (what == "twins") return bench_twins(argc, argv, first + 1);
-  fail("bench: unknown benchmark '", what, "' (available: tradeoff, scale, throughput, input, twins)");
+  usage_fail("bench: unknown benchmark '", what, "' (available: tradeoff, scale, throughput, input, twins)");
 }
 
 }  // namespace bc
