@@ -21,8 +21,8 @@ targets=("$here/../shared/data/meshes/stanford-bunny.obj" "$here/../shared/data/
 [ -n "${FIT_TABLE_TARGETS:-}" ] && read -r -a targets <<< "$FIT_TABLE_TARGETS"
 mkdir -p "$out"
 read -r -a modes <<< "${FIT_TABLE_MODES:-radii radii+centres}"
-echo "| target | nodes | fitted | RMS % | p99 % target→fit | Hausdorff % | components fit / target | solve s | total s | CPU s |"
-echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+echo "| target | nodes | fitted | RMS % | p99 % target→fit | max % target→fit | Hausdorff % | components fit / target | solve s | total s | CPU s |"
+echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
 for target in "${targets[@]}"; do
   name=$(basename "${target#procedural:}" .obj)
   if [[ $target != procedural:* && ! -f $target ]]; then
@@ -42,7 +42,7 @@ for target in "${targets[@]}"; do
       fi
       cpu=$(awk '{printf "%.1f", $1 + $2}' "$out/${name}_${n}_${mode}.time")
       jq -r --arg t "$name" --arg m "$mode" --arg cpu "$cpu" \
-        '"| \($t) | \(.nodes) | \($m) | \(.error.rms_percent_of_diagonal*1000|round/1000) | \(.error.target_to_fit.p99_percent*1000|round/1000) | \(.error.hausdorff_percent_of_diagonal*100|round/100) | \(.error.fit_components) / \(.error.target_components) | \(.seconds.solve*10|round/10) | \(.seconds.total*10|round/10) | \($cpu) |"' \
+        '"| \($t) | \(.nodes) | \($m) | \(.error.rms_percent_of_diagonal*1000|round/1000) | \(.error.target_to_fit.p99_percent*1000|round/1000) | \(.error.target_to_fit.max_percent*100|round/100) | \(.error.hausdorff_percent_of_diagonal*100|round/100) | \(.error.fit_components) / \(.error.target_components) | \(.seconds.solve*10|round/10) | \(.seconds.total*10|round/10) | \($cpu) |"' \
         "$report"
     done
   done

@@ -50,11 +50,8 @@ TEST_P(ProceduralFitTest, RadiiOnlyFitWith300NodesKeepsEveryPart)
   std::string where;
   for (const glm::dvec3& p : e.component_at) where += " (" + std::to_string(p.x) + ", " + std::to_string(p.y) + ", " + std::to_string(p.z) + ")";
   EXPECT_EQ(e.components, o.mesh.components) << "fitted solid components, one point in each:" << where;
-  // The table is one piece now, but its sharp-edged top's rim and the concave leg-top
-  // junctions keep its 99th percentile at about 1.1% (docs/fitting.md, Results): bounded
-  // here so that it cannot get worse, not yet at the 1%.
-  double p99_limit = GetParam() == "table" ? 0.0115 : 0.01;
-  EXPECT_LE(e.target_to_fit.p99, p99_limit) << "target->fit 99th percentile, x diagonal";
+  // The bounds: no part of the target far from the fit.
+  EXPECT_LE(e.target_to_fit.p99, 0.01) << "target->fit 99th percentile, x diagonal";
   EXPECT_LE(e.target_to_fit.max, 0.03) << "target->fit maximum at (" << e.target_to_fit.max_at.x << ", "
                                        << e.target_to_fit.max_at.y << ", " << e.target_to_fit.max_at.z << ")";
   EXPECT_EQ(e.unreached, 0u);
@@ -88,6 +85,41 @@ TEST(FitThinParts, TooFewNodesForTheThinPartsWarnsWithThePlaceAndTheNodesNeeded)
   ProceduralTarget t = procedural_target("quadruped");
   EXPECT_LT(t.sdf({x, y, z}), 0) << w;
   EXPECT_GT(t.sdf({x, y, z}), -0.03) << w;
+}
+
+TEST(FitThinParts, MoreNodesThanInscribedBallsRaiseTheSurfaceSamples)
+{
+  // The thin torus's 300 surface samples give fewer inscribed balls than 500 nodes: the
+  // pipeline samples more surface instead of refusing.
+  FitRequest rq;
+  rq.target = "procedural:torus";
+  rq.nodes = 500;
+  rq.sampling.surface_samples = 300;
+  rq.fit.max_iterations = 0;
+  std::ostringstream progress;
+  FitOutcome o = run_fit(rq, &progress);
+  EXPECT_EQ(o.surface_samples_raised_from, 300u);
+  EXPECT_GT(o.surface_samples, 500u);
+  EXPECT_GE(o.candidates, 500u);
+  EXPECT_EQ(o.result.nodes.size(), 500u);
+  EXPECT_NE(progress.str().find("--nodes 500 needs more than the "), std::string::npos) << progress.str();
+  EXPECT_NE(fit_report_json(rq, o).find("\"surface_raised_from\": 300"), std::string::npos);
+}
+
+TEST(FitThinParts, NodesBeyondWhatRaisedSamplesGiveAreRefused)
+{
+  FitRequest rq;
+  rq.target = "procedural:torus";
+  rq.nodes = 5000;
+  rq.sampling.surface_samples = 200;
+  rq.fit.max_iterations = 0;
+  try {
+    run_fit(rq, nullptr);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("procedural:torus: --nodes 5000 exceeds the "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("raise --samples"), std::string::npos) << e.what();
+  }
 }
 
 TEST(FitThinParts, UnknownProceduralTargetNamesTheKnownOnes)

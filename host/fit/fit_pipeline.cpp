@@ -29,6 +29,10 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
+// At most this many times the requested surface samples are drawn to give the nodes enough
+// inscribed balls to choose from; beyond it --nodes is refused (lower it or raise --samples).
+constexpr size_t kMaxSampleRaise = 8;
+
 }  // namespace
 
 FitOutcome run_fit(const FitRequest& rq, std::ostream* progress, std::ostream* warnings)
@@ -76,11 +80,24 @@ FitOutcome run_fit(const FitRequest& rq, std::ostream* progress, std::ostream* w
     out.candidates = centres.size();
   } else {
     size_t wanted = static_cast<size_t>(rq.nodes);
-    if (wanted > out.interior_samples)
-      fail(rq.target, ": --nodes ", wanted, " exceeds the ", out.interior_samples,
-           " interior samples; lower --nodes or raise --samples");
-    size_t count = samples.surface.size();
-    std::vector<MedialBall> balls = medial_balls(bvh, samples, count, rq.fit.threads);
+    std::vector<MedialBall> balls = medial_balls(bvh, samples, samples.surface.size(), rq.fit.threads);
+    if (wanted > balls.size() && !balls.empty()) {
+      // The nodes are chosen among the inscribed balls, at most one per surface sample:
+      // more nodes than that need more surface samples, which a fit with that many nodes
+      // can use anyway (the volume samples, including the interior ones, stay as asked).
+      size_t asked = samples.surface.size();
+      size_t needed = static_cast<size_t>(std::ceil(1.25 * static_cast<double>(asked) * wanted / balls.size()));
+      so.surface_samples = static_cast<int>(std::min(needed, kMaxSampleRaise * asked));
+      if (progress)
+        *progress << "fit: --nodes " << wanted << " needs more than the " << balls.size() << " inscribed balls of "
+                  << asked << " surface samples: sampling " << so.surface_samples << " surface samples\n";
+      samples = sample_target(bvh, out.mesh, so);
+      out.surface_samples_raised_from = asked;
+      out.surface_samples = samples.surface.size();
+      out.interior_samples = samples.interior_count();
+      out.exterior_samples = samples.volume.size() - out.interior_samples;
+      balls = medial_balls(bvh, samples, samples.surface.size(), rq.fit.threads);
+    }
     out.candidates = balls.size();
     if (rq.axis_samples) {
       // The inscribed balls' centres lie on the medial axis, inside the target: as inside
@@ -196,7 +213,11 @@ std::string fit_report_json(const FitRequest& rq, const FitOutcome& o)
   j["seed"] = rq.seed;
   j["warnings"] = o.warnings;
   j["nodes_for_thin_parts"] = o.nodes_for_thin_parts;
-  j["samples"] = {{"surface", o.surface_samples}, {"interior", o.interior_samples}, {"exterior", o.exterior_samples}, {"medial_axis", o.axis_samples}};
+  j["samples"] = {{"surface", o.surface_samples},
+                  {"surface_raised_from", o.surface_samples_raised_from},
+                  {"interior", o.interior_samples},
+                  {"exterior", o.exterior_samples},
+                  {"medial_axis", o.axis_samples}};
   j["solver"] = {{"iterations", o.result.iterations},
                  {"rounds", o.result.rounds},
                  {"residual_blocks", o.result.residual_blocks},

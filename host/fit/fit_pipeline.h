@@ -39,6 +39,7 @@ struct FitRequest {
 struct FitOutcome {
   MeshSummary mesh;
   size_t surface_samples = 0, interior_samples = 0, exterior_samples = 0;
+  size_t surface_samples_raised_from = 0;  // the requested surface samples, when --nodes needed more (else 0)
   size_t candidates = 0;    // inscribed balls centres were chosen from
   size_t axis_samples = 0;  // inside samples on the medial axis (the candidates' centres)
   double balance_factor = 1;     // the common radius factor

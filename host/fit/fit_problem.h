@@ -26,7 +26,10 @@ struct FitOptions {
   double volume_weight = 1;
   double margin = 0;            // hinge margin for volume samples, x diagonal
   double axis_margin = 0.5;     // medial-axis samples: hinge margin, x their depth
-  double axis_weight = 10;      // medial-axis samples: hinge weight
+  // medial-axis samples: hinge weight. At 10 the hinges, unreachable in the corners of the
+  // table top's sharp rim, inflated the whole top and its legs (target->fit p99 1.09%); at 3
+  // the five procedural targets stay in one piece at 300 nodes with p99 <= 0.93%.
+  double axis_weight = 3;
   double loss_scale = 0.01;     // Huber scale, x diagonal
   double support_growth = 0.2;  // a radius may grow by this fraction per round
   double centre_travel = 0.1;   // a centre may move this fraction of its radius per round

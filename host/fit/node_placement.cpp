@@ -247,7 +247,7 @@ BallChoice choose_covering_balls(const std::vector<MedialBall>& candidates, cons
   if (count == 0) fail(source, ": --nodes must be at least 1");
   if (count > candidates.size())
     fail(source, ": --nodes ", count, " exceeds the ", candidates.size(),
-         " interior samples (inscribed balls) available; lower --nodes or raise --samples");
+         " inscribed balls (candidate centres, at most one per surface sample) available; lower --nodes or raise --samples");
   const double L = samples.diagonal;
   std::vector<char> on_tube = balls_on_tubes(candidates, L);
   BallCover cover(candidates, on_tube, samples);

@@ -37,7 +37,7 @@ const char* kFitUsage =
     "  --loss-scale S        Huber loss scale, fraction of the diagonal (default 0.01)\n"
     "  --radius-scale S      initial solo radius / distance to the surface (default 0.9)\n"
     "  --thin-tolerance K    placement on thin parts: a ball covers the surface within K x its radius (default 0.5)\n"
-    "  --axis-weight W       weight of the medial-axis inside residuals (default 10)\n"
+    "  --axis-weight W       weight of the medial-axis inside residuals (default 3)\n"
     "  --no-axis-samples     do not add the inscribed balls' centres as inside samples\n"
     "  --axis-spacing K      axis samples at least K x their ball's radius apart (default 0.5)\n"
     "  --calibration-sweeps N  per-node radius calibration sweeps after the common factor (default 40; 0: none)\n"
