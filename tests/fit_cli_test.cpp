@@ -77,7 +77,7 @@ TEST(FitCli, ZeroNodes)
   expect_failure(run_cli("fit " + p + " -o " + (test_dir() / "x.json").string() + " --nodes 0"), p, "at least one node");
 }
 
-TEST(FitCli, MoreNodesThanInteriorSamples)
+TEST(FitCli, MoreNodesThanEvenRaisedSamplesGive)
 {
   std::string p = sphere_obj();
   expect_failure(run_cli("fit " + p + " -o " + (test_dir() / "x.json").string() + " --nodes 5000 --samples 200"), p,
