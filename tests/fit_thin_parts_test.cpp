@@ -87,15 +87,22 @@ TEST(FitThinParts, TooFewNodesForTheThinPartsWarnsWithThePlaceAndTheNodesNeeded)
   EXPECT_GT(t.sdf({x, y, z}), -0.03) << w;
 }
 
+// The torus placed (no solve) with `nodes` nodes from `surface_samples` surface samples.
+FitRequest torus_placement(int nodes, int surface_samples)
+{
+  FitRequest rq;
+  rq.target = "procedural:torus";
+  rq.nodes = nodes;
+  rq.sampling.surface_samples = surface_samples;
+  rq.fit.max_iterations = 0;
+  return rq;
+}
+
 TEST(FitThinParts, MoreNodesThanInscribedBallsRaiseTheSurfaceSamples)
 {
   // The thin torus's 300 surface samples give fewer inscribed balls than 500 nodes: the
   // pipeline samples more surface instead of refusing.
-  FitRequest rq;
-  rq.target = "procedural:torus";
-  rq.nodes = 500;
-  rq.sampling.surface_samples = 300;
-  rq.fit.max_iterations = 0;
+  FitRequest rq = torus_placement(500, 300);
   std::ostringstream progress;
   FitOutcome o = run_fit(rq, &progress);
   EXPECT_EQ(o.surface_samples_raised_from, 300u);
@@ -108,13 +115,8 @@ TEST(FitThinParts, MoreNodesThanInscribedBallsRaiseTheSurfaceSamples)
 
 TEST(FitThinParts, NodesBeyondWhatRaisedSamplesGiveAreRefused)
 {
-  FitRequest rq;
-  rq.target = "procedural:torus";
-  rq.nodes = 5000;
-  rq.sampling.surface_samples = 200;
-  rq.fit.max_iterations = 0;
   try {
-    run_fit(rq, nullptr);
+    run_fit(torus_placement(5000, 200), nullptr);
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("procedural:torus: --nodes 5000 exceeds the "), std::string::npos) << e.what();
