@@ -1,9 +1,11 @@
 #include "fit_command.h"
 
 #include <cstdio>
+#include <functional>
 #include <cstdlib>
 #include <iostream>
 
+#include "app/command_line.h"
 #include "core/error.h"
 #include "fit/fit_pipeline.h"
 
@@ -46,39 +48,15 @@ const char* kFitUsage =
     "  --device NAME|INDEX   OpenCL device for --image\n"
     "  --quiet               no per-iteration progress\n";
 
-class FitArgs {
- public:
-  explicit FitArgs(const std::vector<std::string>& a) : a_(a) {}
-  bool done() const { return i_ >= a_.size(); }
-  std::string next() { return a_[i_++]; }
-  std::string value(const std::string& opt)
-  {
-    if (done()) fail("fit: ", opt, ": missing value");
-    return next();
-  }
-  long long integer(const std::string& opt, long long lo, long long hi)
-  {
-    std::string v = value(opt);
-    char* end = nullptr;
-    long long x = std::strtoll(v.c_str(), &end, 10);
-    if (v.empty() || *end) fail("fit: ", opt, ": '", v, "' is not an integer");
-    if (x < lo || x > hi) fail("fit: ", opt, ": ", x, " is outside ", lo, "..", hi);
-    return x;
-  }
-  double number(const std::string& opt, double lo, double hi)
-  {
-    std::string v = value(opt);
-    char* end = nullptr;
-    double x = std::strtod(v.c_str(), &end);
-    if (v.empty() || *end) fail("fit: ", opt, ": '", v, "' is not a number");
-    if (!(x >= lo && x <= hi)) fail("fit: ", opt, ": ", v, " is outside [", lo, ", ", hi, "]");
-    return x;
-  }
-
- private:
-  std::vector<std::string> a_;
-  size_t i_ = 0;
-};
+// A number option in [lo, hi].
+std::function<void(const std::string&)> number_in(const char* option, double& out, double lo, double hi)
+{
+  return [option, &out, lo, hi](const std::string& v) {
+    double x = parse_number(option, v);
+    if (!(x >= lo && x <= hi)) usage_fail("fit: ", option, ": ", v, " is outside [", lo, ", ", hi, "]");
+    out = x;
+  };
+}
 
 }  // namespace
 
@@ -90,62 +68,63 @@ int run_fit_command(const std::vector<std::string>& argv)
   rq.fit.field.mode = BC_MODE_SUM;
   rq.fit.field.threshold = 0.5;
   bool quiet = false, nodes_given = false;
-  FitArgs args(argv);
-  while (!args.done()) {
-    std::string a = args.next();
-    if (a == "--help" || a == "-h") {
-      std::fputs(kFitUsage, stdout);
-      return 0;
-    } else if (a == "-o" || a == "--output") rq.scene_path = args.value(a);
-    else if (a == "--nodes") {
-      rq.nodes = static_cast<int>(args.integer(a, -1000000000LL, 1000000000LL));
-      nodes_given = true;
-    } else if (a == "--kernel") rq.fit.field.kernel = parse_kernel_name(args.value(a), "fit: --kernel");
-    else if (a == "--mode") rq.fit.field.mode = parse_mode_name(args.value(a), "fit: --mode");
-    else if (a == "--threshold") rq.fit.field.threshold = args.number(a, 1e-9, 1e9);
-    else if (a == "--sharpness") rq.fit.field.sharpness = args.number(a, 1e-6, 1e6);
-    else if (a == "--centres" || a == "--centers") rq.centres_path = args.value(a);
-    else if (a == "--fit-centres" || a == "--fit-centers") rq.fit.fit_centres = true;
-    else if (a == "--fit-strengths") rq.fit.fit_strengths = true;
-    else if (a == "--report") rq.report_path = args.value(a);
-    else if (a == "--image") rq.image_path = args.value(a);
-    else if (a == "--view") {
-      std::string v = args.value(a);
-      double x, y, z;
-      char tail;
-      if (std::sscanf(v.c_str(), "%lf,%lf,%lf%c", &x, &y, &z, &tail) != 3 || !(x * x + y * y + z * z > 0))
-        fail("fit: --view: '", v, "' is not a non-zero direction X,Y,Z");
-      rq.view = {x, y, z};
-    } else if (a == "--error-scale") rq.error_full_scale = args.number(a, 1e-6, 1e3) / 100;
-    else if (a == "--size") rq.image_size = static_cast<int>(args.integer(a, 8, 8192));
-    else if (a == "--seed") rq.seed = static_cast<uint64_t>(args.integer(a, 0, 1LL << 62));
-    else if (a == "--samples") {
-      int n = static_cast<int>(args.integer(a, 10, 10000000));
-      rq.sampling.surface_samples = n;
-      rq.sampling.volume_samples = n;
-    } else if (a == "--iterations") rq.fit.max_iterations = static_cast<int>(args.integer(a, 0, 100000));
-    else if (a == "--rounds") rq.fit.rounds = static_cast<int>(args.integer(a, 1, 100));
-    else if (a == "--tolerance") rq.fit.function_tolerance = args.number(a, 1e-16, 1);
-    else if (a == "--normal-weight") rq.fit.normal_weight = args.number(a, 0, 1e6);
-    else if (a == "--volume-weight") rq.fit.volume_weight = args.number(a, 0, 1e6);
-    else if (a == "--loss-scale") rq.fit.loss_scale = args.number(a, 1e-9, 1e3);
-    else if (a == "--radius-scale") rq.radius_scale = args.number(a, 0.01, 100);
-    else if (a == "--no-axis-samples") rq.axis_samples = false;
-    else if (a == "--axis-spacing") rq.axis_spacing = args.number(a, 0, 100);
-    else if (a == "--axis-weight") rq.fit.axis_weight = args.number(a, 0, 1e6);
-    else if (a == "--thin-tolerance") rq.relative_tolerance = args.number(a, 0.01, 100);
-    else if (a == "--calibration-sweeps") rq.calibration_sweeps = static_cast<int>(args.integer(a, 0, 10000));
-    else if (a == "--metric-grid") rq.metrics.grid_resolution = static_cast<int>(args.integer(a, 8, 1024));
-    else if (a == "--threads") rq.fit.threads = static_cast<int>(args.integer(a, 1, 256));
-    else if (a == "--device") rq.device = args.value(a);
-    else if (a == "--quiet") quiet = true;
-    else if (!a.empty() && a[0] == '-') fail("fit: unknown option '", a, "' (see blobcast fit --help)");
-    else if (rq.target.empty()) rq.target = a;
-    else fail("fit: more than one target given ('", rq.target, "' and '", a, "')");
+  int samples = 0;
+  double error_scale_percent = rq.error_full_scale * 100;
+  OptionTable t("fit", kFitUsage);
+  t.text("-o|--output", rq.scene_path)
+      .value("--nodes", [&](const std::string& v) {
+        rq.nodes = static_cast<int>(parse_integer("--nodes", v, -1000000000L, 1000000000L));
+        nodes_given = true;
+      })
+      .value("--kernel", [&](const std::string& v) { rq.fit.field.kernel = as_usage([&] { return parse_kernel_name(v, "fit: --kernel"); }); })
+      .value("--mode", [&](const std::string& v) { rq.fit.field.mode = as_usage([&] { return parse_mode_name(v, "fit: --mode"); }); })
+      .value("--threshold", number_in("--threshold", rq.fit.field.threshold, 1e-9, 1e9))
+      .value("--sharpness", number_in("--sharpness", rq.fit.field.sharpness, 1e-6, 1e6))
+      .text("--centres|--centers", rq.centres_path)
+      .flag("--fit-centres|--fit-centers", [&] { rq.fit.fit_centres = true; })
+      .flag("--fit-strengths", [&] { rq.fit.fit_strengths = true; })
+      .text("--report", rq.report_path)
+      .text("--image", rq.image_path)
+      .value("--view", [&](const std::string& v) {
+        double x, y, z;
+        char tail;
+        if (std::sscanf(v.c_str(), "%lf,%lf,%lf%c", &x, &y, &z, &tail) != 3 || !(x * x + y * y + z * z > 0))
+          usage_fail("fit: --view: '", v, "' is not a non-zero direction X,Y,Z");
+        rq.view = {x, y, z};
+      })
+      .value("--error-scale", number_in("--error-scale", error_scale_percent, 1e-6, 1e3))
+      .integer("--size", rq.image_size, 8, 8192)
+      .value("--seed", [&](const std::string& v) { rq.seed = static_cast<uint64_t>(parse_integer("--seed", v, 0, 1L << 62)); })
+      .integer("--samples", samples, 10, 10000000)
+      .integer("--iterations", rq.fit.max_iterations, 0, 100000)
+      .integer("--rounds", rq.fit.rounds, 1, 100)
+      .value("--tolerance", number_in("--tolerance", rq.fit.function_tolerance, 1e-16, 1))
+      .value("--normal-weight", number_in("--normal-weight", rq.fit.normal_weight, 0, 1e6))
+      .value("--volume-weight", number_in("--volume-weight", rq.fit.volume_weight, 0, 1e6))
+      .value("--loss-scale", number_in("--loss-scale", rq.fit.loss_scale, 1e-9, 1e3))
+      .value("--radius-scale", number_in("--radius-scale", rq.radius_scale, 0.01, 100))
+      .flag("--no-axis-samples", [&] { rq.axis_samples = false; })
+      .value("--axis-spacing", number_in("--axis-spacing", rq.axis_spacing, 0, 100))
+      .value("--axis-weight", number_in("--axis-weight", rq.fit.axis_weight, 0, 1e6))
+      .value("--thin-tolerance", number_in("--thin-tolerance", rq.relative_tolerance, 0.01, 100))
+      .integer("--calibration-sweeps", rq.calibration_sweeps, 0, 10000)
+      .integer("--metric-grid", rq.metrics.grid_resolution, 8, 1024)
+      .integer("--threads", rq.fit.threads, 1, 256)
+      .text("--device", rq.device)
+      .flag("--quiet", [&] { quiet = true; })
+      .positional([&](const std::string& a) {
+        if (!rq.target.empty()) usage_fail("fit: more than one target given ('", rq.target, "' and '", a, "')");
+        rq.target = a;
+      });
+  if (!t.parse(argv)) return 0;
+  rq.error_full_scale = error_scale_percent / 100;
+  if (samples) {
+    rq.sampling.surface_samples = samples;
+    rq.sampling.volume_samples = samples;
   }
-  if (rq.target.empty()) fail("fit: no target mesh given (see blobcast fit --help)");
-  if (rq.scene_path.empty()) fail("fit: no output given: add -o SCENE.json");
-  if (!nodes_given && rq.centres_path.empty()) fail("fit: ", rq.target, ": --nodes N is required (or --centres SCENE.json)");
+  if (rq.target.empty()) usage_fail("fit: no target mesh given (see blobcast fit --help)");
+  if (rq.scene_path.empty()) usage_fail("fit: no output given: add -o SCENE.json");
+  if (!nodes_given && rq.centres_path.empty()) usage_fail("fit: ", rq.target, ": --nodes N is required (or --centres SCENE.json)");
   if (nodes_given && rq.nodes <= 0) fail("fit: ", rq.target, ": --nodes ", rq.nodes, ": at least one node is needed");
 
   FitOutcome o = run_fit(rq, quiet ? nullptr : &std::cout, &std::cerr);
