@@ -249,8 +249,8 @@ TEST(ImageFiles, ExrCompressionOptionReachesTheFile)
   ASSERT_EQ(zip.exit_code, 0) << zip.output;
   auto compression_of = [](const fs::path& p) { return Imf::InputFile(p.c_str()).header().compression(); };
   EXPECT_EQ(compression_of(d / "zip.exr"), Imf::ZIP_COMPRESSION);
-  EXPECT_EQ(compression_of(d / "default.exr"), kDefaultExrCompression == ExrCompression::Rle ? Imf::RLE_COMPRESSION
-                                                                                              : Imf::NUM_COMPRESSION_METHODS)
+  EXPECT_EQ(compression_of(d / "default.exr"), kDefaultExrCompression == ExrCompression::None ? Imf::NO_COMPRESSION
+                                                                                               : Imf::NUM_COMPRESSION_METHODS)
       << "update this test with the default";
   RenderedImage a = read_exr((d / "default.exr").string()), b = read_exr((d / "zip.exr").string());
   ASSERT_EQ(a.pixels.size(), b.pixels.size());

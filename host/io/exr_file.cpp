@@ -44,11 +44,16 @@ const CompressionName& entry_of(ExrCompression c)
 }
 
 // OpenEXR compresses a file's line blocks on its global thread pool: one thread per core,
-// started with the first EXR written (not at start-up).
-void use_every_core_for_exr()
+// started with the first EXR written (not at start-up). For none and rle (blocks of one line,
+// little work each) the pool only adds hand-over: measured on 2 cores, a 512^2 file of 12
+// channels took 9 ms without threads and 18 ms with 2 (none), 32 ms either way (rle); those are
+// written on the calling thread, the others (zip, piz, dwa: 16-32 lines a block) on the pool.
+int exr_threads_for(Imf::Compression compression)
 {
+  if (compression == Imf::NO_COMPRESSION || compression == Imf::RLE_COMPRESSION) return 0;
   static std::once_flag once;
   std::call_once(once, [] { Imf::setGlobalThreadCount(std::max(1u, std::thread::hardware_concurrency())); });
+  return Imf::globalThreadCount();
 }
 
 }  // namespace
@@ -84,7 +89,6 @@ void write_aov_exr(const std::string& path, const RenderedImage& img, ExrCompres
     o[10] = static_cast<float>(p.field_evaluations);
     o[11] = static_cast<float>(p.flags);
   }
-  use_every_core_for_exr();
   try {
     Imf::Header header(img.width, img.height);
     header.compression() = entry_of(compression).imf;
@@ -103,7 +107,7 @@ void write_aov_exr(const std::string& path, const RenderedImage& img, ExrCompres
       frame.insert(kExrChannels[c],
                    Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(floats.data() + c), x_stride, y_stride));
     }
-    Imf::OutputFile file(path.c_str(), header);
+    Imf::OutputFile file(path.c_str(), header, exr_threads_for(header.compression()));
     file.setFrameBuffer(frame);
     file.writePixels(img.height);
   } catch (const std::exception& e) {

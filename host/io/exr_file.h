@@ -13,10 +13,11 @@ namespace bc {
 // channels: ours stay raw). Lossy: pxr24 rounds floats to 24 bits; dwaa / dwab quantise R G B.
 enum class ExrCompression { None, Rle, Zips, Zip, Piz, Pxr24, B44, B44a, Dwaa, Dwab };
 
-// The default, rle: measured on a 512^2 render's AOVs (README, "Start-up and output speed"), the
-// only lossless compression that fits a 20 ms budget: half of the raw size at a quarter of zips'
-// CPU time (OpenEXR 3.1's zlib: ~100 MB/s a core); zip / piz are slower still, for files 1/3 smaller.
-constexpr ExrCompression kDefaultExrCompression = ExrCompression::Rle;
+// The default, none: the only compression that writes a 512^2 render's AOVs within the 20 ms
+// budget of issue 14 (quiet 2-core machine: none 9-23 ms, rle 32-46 ms, zips ~100 ms; README,
+// "Start-up and output speed"), at twice rle's size; --exr-compression rle / zips / zip / piz
+// make files 1/2 to 1/3 as large, for 2x to 10x the time.
+constexpr ExrCompression kDefaultExrCompression = ExrCompression::None;
 
 // "zip" -> ExrCompression::Zip; an unknown name fails naming `where` and the names.
 ExrCompression parse_exr_compression(const std::string& name, const std::string& where);
