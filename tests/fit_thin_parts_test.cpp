@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "fit/blob_field.h"
 #include "fit/fit_pipeline.h"
 #include "fit/mesh_bvh.h"
 #include "fit/procedural_meshes.h"
@@ -85,6 +86,68 @@ TEST(FitThinParts, TooFewNodesForTheThinPartsWarnsWithThePlaceAndTheNodesNeeded)
   ProceduralTarget t = procedural_target("quadruped");
   EXPECT_LT(t.sdf({x, y, z}), 0) << w;
   EXPECT_GT(t.sdf({x, y, z}), -0.03) << w;
+}
+
+// The seeds that broke a leg off the table before the medial-axis repair (the cover spaces a
+// faceted leg's balls unevenly, and the solve accepts a gap few samples see): every part
+// stays at these too.
+TEST(FitThinParts, TableKeepsEveryLegAtOtherSeeds)
+{
+  for (uint64_t seed : {3u, 5u, 7u}) {
+    FitRequest rq;
+    rq.target = "procedural:table";
+    rq.nodes = 300;
+    rq.seed = seed;
+    rq.fit.field.kernel = BC_KERNEL_POLY6;
+    FitOutcome o = run_fit(rq, nullptr);
+    EXPECT_EQ(o.error.components, o.mesh.components) << "seed " << seed;
+    EXPECT_LE(o.error.target_to_fit.p99, 0.01) << "seed " << seed;
+    EXPECT_LE(o.error.target_to_fit.max, 0.03) << "seed " << seed;
+    EXPECT_EQ(o.join_repair.low_after, 0u) << "seed " << seed;
+  }
+}
+
+// Two nodes at the ends of a capsule's axis whose fields do not meet in the middle: the
+// repair grows them until F >= margin x T along the axis and half-way out to the capsule's
+// side, and radii only grow.
+TEST(FitThinParts, AxisRepairJoinsABrokenChainAndLeavesAnEndAlone)
+{
+  FieldSettings field;
+  field.kernel = BC_KERNEL_POLY6;
+  field.mode = BC_MODE_SUM;
+  field.threshold = 0.5;
+  const double r = 0.3;  // the capsule's radius: every axis ball's
+  std::vector<MedialBall> balls;
+  for (int i = 0; i <= 4; ++i) balls.push_back({{0.25 * i, 0, 0}, r, 0});
+  std::vector<AxisLink> chain = {{0, 1}, {1, 2}, {2, 3}, {3, 4}};
+  const std::vector<SceneNode> before = {{{0, 0, 0}, 0.6, 1}, {{1, 0, 0}, 0.6, 1}};
+  ASSERT_LT(BlobField(field, before).value({0.5, 0, 0}), field.threshold) << "the chain starts broken";
+
+  std::vector<SceneNode> nodes = before;
+  JoinRepair j = repair_axis_joins(field, nodes, balls, chain, 1.05, 10.0);
+  EXPECT_GE(j.broken_links, 1u);
+  EXPECT_GT(j.low_before, 0u);
+  EXPECT_EQ(j.low_after, 0u);
+  EXPECT_GE(j.nodes_grown, 1u);
+  BlobField after(field, nodes);
+  for (int k = 0; k <= 40; ++k) {
+    double x = k / 40.0;
+    EXPECT_GE(after.value({x, 0, 0}), 1.05 * field.threshold * (1 - 1e-9)) << "on the axis at x = " << x;
+    EXPECT_GE(after.value({x, 0.5 * r, 0}), field.threshold) << "half-way to the side at x = " << x;
+  }
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    EXPECT_GE(nodes[i].radius, before[i].radius);
+    EXPECT_EQ(nodes[i].centre, before[i].centre);
+  }
+
+  // The same chain ending at the middle ball: nothing good lies beyond the break (an end of
+  // the axis the fit rounds off), so nothing grows.
+  std::vector<SceneNode> end_nodes = {before[0]};
+  std::vector<AxisLink> to_middle = {{0, 1}, {1, 2}};
+  JoinRepair none = repair_axis_joins(field, end_nodes, balls, to_middle, 1.05, 10.0);
+  EXPECT_EQ(none.broken_links, 0u);
+  EXPECT_EQ(none.nodes_grown, 0u);
+  EXPECT_EQ(end_nodes[0].radius, before[0].radius);
 }
 
 // The torus placed (no solve) with `nodes` nodes from `surface_samples` surface samples.

@@ -163,6 +163,7 @@ FitError measure_fit(const BlobField& field, const MeshBvh& target, glm::dvec3 l
   }
   err.components = iso.component_cells.size();
   err.component_at = iso.component_at;
+  err.component_cells = iso.component_cells;
 
   // fit -> target.
   std::vector<double> d_fit(iso.points.size());

@@ -31,6 +31,7 @@ struct FitError {
   size_t unreached = 0;  // target points with no fitted surface anywhere (then distance = diagonal)
   size_t components = 0; // connected parts of the fitted solid F > T (on the measurement grid)
   std::vector<glm::dvec3> component_at;  // a point inside each, largest first
+  std::vector<size_t> component_cells;   // grid points inside each, largest first
   int grid_resolution = 0;
 };
 

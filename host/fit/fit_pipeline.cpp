@@ -69,6 +69,8 @@ FitOutcome run_fit(const FitRequest& rq, std::ostream* progress, std::ostream* w
   // Initial nodes.
   t = Clock::now();
   std::vector<SceneNode> initial;
+  std::vector<MedialBall> axis_balls;  // the spaced medial axis (not with --centres)
+  std::vector<AxisLink> axis;
   if (!rq.centres_path.empty()) {
     Scene given = load_scene(rq.centres_path);
     if (given.nodes.empty()) fail(rq.centres_path, ": the scene has no nodes to take centres from");
@@ -99,15 +101,17 @@ FitOutcome run_fit(const FitRequest& rq, std::ostream* progress, std::ostream* w
       balls = medial_balls(bvh, samples, samples.surface.size(), rq.fit.threads);
     }
     out.candidates = balls.size();
+    // The inscribed balls' centres lie on the medial axis, inside the target: as inside
+    // samples they ask for F > T all along each thin part's axis, which keeps a leg one
+    // piece where its surface samples alone would accept a string of beads; the links
+    // between them are where the repair after the fit checks F.
+    axis_balls = spaced_balls(balls, rq.axis_spacing);
+    axis = axis_tree(bvh, axis_balls, L);
     if (rq.axis_samples) {
-      // The inscribed balls' centres lie on the medial axis, inside the target: as inside
-      // samples they ask for F > T all along each thin part's axis, which keeps a leg one
-      // piece where its surface samples alone would accept a string of beads.
-      std::vector<MedialBall> axis = spaced_balls(balls, rq.axis_spacing);
-      std::vector<MedialBall> bridges = bridge_balls(bvh, axis, L);
-      axis.insert(axis.end(), bridges.begin(), bridges.end());
-      for (const MedialBall& b : axis) samples.volume.push_back({b.centre, 1, b.radius, true});
-      out.axis_samples = axis.size();
+      std::vector<MedialBall> inside = axis_balls, bridges = bridge_balls(bvh, axis_balls, axis_links(axis_balls, L));
+      inside.insert(inside.end(), bridges.begin(), bridges.end());
+      for (const MedialBall& b : inside) samples.volume.push_back({b.centre, 1, b.radius, true});
+      out.axis_samples = inside.size();
     }
     BallChoice choice = choose_covering_balls(balls, samples, wanted, rq.target, rq.relative_tolerance);
     out.nodes_for_thin_parts = choice.nodes_for_thin_parts;
@@ -137,6 +141,15 @@ FitOutcome run_fit(const FitRequest& rq, std::ostream* progress, std::ostream* w
 
   // Fit.
   out.result = fit_nodes(samples, initial, rq.fit, progress);
+  if (rq.join_margin > 0 && !axis.empty()) {
+    t = Clock::now();
+    out.join_repair = repair_axis_joins(rq.fit.field, out.result.nodes, axis_balls, axis, rq.join_margin, L);
+    if (progress)
+      *progress << "fit: medial axis: " << out.join_repair.broken_links << " of " << axis.size()
+                << " links broken (F < T) after the fit; " << out.join_repair.low_before << " points on and around them below "
+                << rq.join_margin << " x T; " << out.join_repair.nodes_grown << " nodes grown in " << out.join_repair.sweeps
+                << " sweeps, " << out.join_repair.low_after << " left (" << since(t) << " s)\n";
+  }
 
   // Scene.
   Camera cam = framing_camera(out.mesh.lo, out.mesh.hi, rq.view, rq.image_size, rq.image_size);
@@ -233,9 +246,17 @@ std::string fit_report_json(const FitRequest& rq, const FitOutcome& o)
                 {"target_points_without_fit", o.error.unreached},
                 {"fit_components", o.error.components},
                 {"fit_component_points", points},
+                {"fit_component_grid_points", o.error.component_cells},
                 {"target_components", o.mesh.components},
                 {"normal_mean_degrees", o.error.normal_mean_degrees},
                 {"grid_resolution", o.error.grid_resolution}};
+  j["join_repair"] = {{"margin", rq.join_margin},
+                      {"points_on_links", o.join_repair.points},
+                      {"broken_links", o.join_repair.broken_links},
+                      {"below_margin_before", o.join_repair.low_before},
+                      {"below_margin_after", o.join_repair.low_after},
+                      {"nodes_grown", o.join_repair.nodes_grown},
+                      {"sweeps", o.join_repair.sweeps}};
   j["seconds"] = {{"sampling", o.sampling_seconds},
                   {"placement", o.placement_seconds},
                   {"solve", o.result.seconds},

@@ -27,6 +27,7 @@ struct FitRequest {
   bool axis_samples = true;  // the inscribed balls' centres join the inside samples
   double axis_spacing = 0.5; // ... at least this x their radius apart
   int calibration_sweeps = 40; // per-node radius calibration after the common factor (0: none)
+  double join_margin = 1.05;  // after the fit, F >= this x T all along the medial axis (0: no repair)
   glm::dvec3 view{0.45, 0.3, 1.0};  // camera direction from the target's centre
   int image_size = 512;      // camera width and height of the written scene and of each image panel
   double error_full_scale = 0.01; // the error panel's red: this x the diagonal or more
@@ -44,6 +45,7 @@ struct FitOutcome {
   size_t axis_samples = 0;  // inside samples on the medial axis (the candidates' centres)
   double balance_factor = 1;     // the common radius factor
   RadiusCalibration calibration; // the per-node calibration after it
+  JoinRepair join_repair;        // after the fit (none with --centres or join_margin 0)
   size_t nodes_for_thin_parts = 0; // placement: nodes the thinnest parts need (0 with --centres)
   std::vector<std::string> warnings;
   FitResult result;

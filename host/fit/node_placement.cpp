@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <queue>
+#include <unordered_map>
 
 #include "core/error.h"
 #include "fit/blob_field.h"
@@ -189,7 +190,7 @@ std::vector<MedialBall> spaced_balls(const std::vector<MedialBall>& balls, doubl
   return kept;
 }
 
-std::vector<MedialBall> bridge_balls(const MeshBvh& bvh, const std::vector<MedialBall>& balls, double diagonal)
+std::vector<AxisLink> axis_links(const std::vector<MedialBall>& balls, double diagonal)
 {
   std::vector<glm::dvec3> centres;
   double largest = 0;
@@ -198,7 +199,7 @@ std::vector<MedialBall> bridge_balls(const MeshBvh& bvh, const std::vector<Media
     largest = std::max(largest, b.radius);
   }
   SphereGrid grid(centres, std::vector<double>(centres.size(), 0.0), diagonal / 64);
-  std::vector<MedialBall> bridges;
+  std::vector<AxisLink> links;
   std::vector<uint32_t> near, between;
   for (size_t a = 0; a < balls.size(); ++a) {
     grid.within(balls[a].centre, balls[a].radius + std::min(balls[a].radius, largest), near);
@@ -212,8 +213,73 @@ std::vector<MedialBall> bridge_balls(const MeshBvh& bvh, const std::vector<Media
       bool open = true;
       for (uint32_t k : between)
         if (k != a && k != b && glm::length(centres[k] - mid) < 0.5 * d) open = false;
-      if (open) bridges.push_back({mid, bvh.closest_point(mid).distance, balls[a].surface_sample});
+      if (open) links.push_back({static_cast<uint32_t>(a), b});
     }
+  }
+  return links;
+}
+
+std::vector<AxisLink> axis_tree(const MeshBvh& bvh, const std::vector<MedialBall>& balls, double diagonal)
+{
+  std::vector<glm::dvec3> centres;
+  double largest = 0;
+  for (const MedialBall& b : balls) {
+    centres.push_back(b.centre);
+    largest = std::max(largest, b.radius);
+  }
+  SphereGrid grid(centres, std::vector<double>(centres.size(), 0.0), diagonal / 64);
+  struct Edge {
+    double length;
+    uint32_t a, b;
+  };
+  std::vector<Edge> edges;
+  std::vector<uint32_t> near;
+  for (size_t a = 0; a < balls.size(); ++a) {
+    grid.within(balls[a].centre, 2 * (balls[a].radius + largest), near);
+    for (uint32_t b : near) {
+      double d = glm::length(centres[b] - centres[a]);
+      if (b > a && d < 2 * (balls[a].radius + balls[b].radius)) edges.push_back({d, static_cast<uint32_t>(a), b});
+    }
+  }
+  std::sort(edges.begin(), edges.end(), [](const Edge& x, const Edge& y) { return x.length < y.length; });
+  // Kruskal: the shortest links that join the balls into as many trees as the axis has parts.
+  std::vector<uint32_t> parent(balls.size());
+  for (size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<uint32_t>(i);
+  auto root = [&](uint32_t v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  std::vector<AxisLink> tree;
+  // A link between balls that do not overlap (the shrunk balls of a faceted leg leave gaps)
+  // is taken only when the segment stays inside the target, a quarter of the smaller radius
+  // from the surface.
+  auto inside = [&](const Edge& e) {
+    const MedialBall &ba = balls[e.a], &bb = balls[e.b];
+    if (e.length < ba.radius + bb.radius) return true;
+    double clearance = 0.25 * std::min(ba.radius, bb.radius);
+    int n = static_cast<int>(std::ceil(e.length / clearance));
+    for (int k = 1; k < n; ++k) {
+      glm::dvec3 x = ba.centre + (bb.centre - ba.centre) * (static_cast<double>(k) / n);
+      if (bvh.closest_point(x).distance < clearance || bvh.winding_number(x) < 0.5) return false;
+    }
+    return true;
+  };
+  for (const Edge& e : edges) {
+    uint32_t ra = root(e.a), rb = root(e.b);
+    if (ra == rb || !inside(e)) continue;
+    parent[ra] = rb;
+    tree.push_back({e.a, e.b});
+  }
+  return tree;
+}
+
+std::vector<MedialBall> bridge_balls(const MeshBvh& bvh, const std::vector<MedialBall>& balls,
+                                     const std::vector<AxisLink>& links)
+{
+  std::vector<MedialBall> bridges;
+  for (const AxisLink& l : links) {
+    glm::dvec3 mid = 0.5 * (balls[l.a].centre + balls[l.b].centre);
+    bridges.push_back({mid, bvh.closest_point(mid).distance, balls[l.a].surface_sample});
   }
   return bridges;
 }
@@ -373,6 +439,54 @@ double balance_radii(const FieldSettings& field, std::vector<SceneNode>& nodes, 
   return factor;
 }
 
+namespace {
+
+// F at x and, per node reaching x (`reach`), dF/du with u = log R: how the field at x moves
+// when that node's radius grows.
+double field_and_log_radius_slopes(const FieldSettings& field, const RenderParams& params,
+                                   const std::vector<SceneNode>& nodes, const std::vector<uint32_t>& reach,
+                                   glm::dvec3 x, std::vector<double>& share)
+{
+  double s1 = 0, s2 = 0;
+  share.assign(reach.size(), 0);
+  std::vector<double> k_of(reach.size());
+  for (size_t m = 0; m < reach.size(); ++m) {
+    const SceneNode& n = nodes[reach[m]];
+    glm::dvec3 d = x - n.centre;
+    double q = glm::dot(d, d) / (n.radius * n.radius);
+    double k = n.strength * cpu64::kernel_value(&params, q);
+    k_of[m] = k;
+    s1 += k, s2 += k * k;
+    share[m] = -2 * n.strength * cpu64::kernel_slope(&params, q) * q;  // dK/du
+  }
+  double f = field.mode == BC_MODE_RATIO ? (s1 > 0 ? s2 / s1 : 0) : s1;
+  if (field.mode == BC_MODE_RATIO && s1 > 0)
+    for (size_t m = 0; m < reach.size(); ++m) share[m] *= (2 * k_of[m] - f) / s1;
+  return f;
+}
+
+// The node whose support boundary is nearest to x (x outside every support).
+size_t nearest_support(const std::vector<SceneNode>& nodes, glm::dvec3 x)
+{
+  size_t nearest = 0;
+  double best = INFINITY;
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    double gap = glm::length(x - nodes[i].centre) - nodes[i].radius;
+    if (gap < best) best = gap, nearest = i;
+  }
+  return nearest;
+}
+
+std::vector<glm::dvec3> node_centres(const std::vector<SceneNode>& nodes, std::vector<double>& radii)
+{
+  std::vector<glm::dvec3> centres;
+  radii.clear();
+  for (const SceneNode& n : nodes) centres.push_back(n.centre), radii.push_back(n.radius);
+  return centres;
+}
+
+}  // namespace
+
 RadiusCalibration calibrate_radii(const FieldSettings& field, std::vector<SceneNode>& nodes, const FitSamples& samples,
                                   double min_radius, double max_radius, int max_sweeps)
 {
@@ -384,37 +498,17 @@ RadiusCalibration calibrate_radii(const FieldSettings& field, std::vector<SceneN
   std::vector<uint32_t> reach;
   std::vector<double> share;
   for (int sweep = 1; sweep <= max_sweeps; ++sweep) {
-    std::vector<glm::dvec3> centres;
     std::vector<double> radii;
-    for (const SceneNode& n : nodes) centres.push_back(n.centre), radii.push_back(n.radius);
+    std::vector<glm::dvec3> centres = node_centres(nodes, radii);
     SphereGrid grid(centres, radii);
     std::fill(request.begin(), request.end(), 0.0);
     std::fill(weight.begin(), weight.end(), 0.0);
     out.unreached = 0;
     for (const SurfaceSample& s : samples.surface) {
       grid.containing(s.point, reach);
-      // F and dF/du_j (u = log R) of the nodes reaching the sample.
-      double s1 = 0, s2 = 0;
-      share.assign(reach.size(), 0);
-      for (size_t m = 0; m < reach.size(); ++m) {
-        const SceneNode& n = nodes[reach[m]];
-        glm::dvec3 d = s.point - n.centre;
-        double q = glm::dot(d, d) / (n.radius * n.radius);
-        double k = n.strength * cpu64::kernel_value(&params, q);
-        s1 += k, s2 += k * k;
-        share[m] = -2 * n.strength * cpu64::kernel_slope(&params, q) * q;  // dK/du
-      }
-      double f = field.mode == BC_MODE_RATIO ? (s1 > 0 ? s2 / s1 : 0) : s1;
+      double f = field_and_log_radius_slopes(field, params, nodes, reach, s.point, share);
       double total = 0;
-      for (size_t m = 0; m < reach.size(); ++m) {
-        if (field.mode == BC_MODE_RATIO && s1 > 0) {
-          const SceneNode& n = nodes[reach[m]];
-          glm::dvec3 d = s.point - n.centre;
-          double k = n.strength * cpu64::kernel_value(&params, glm::dot(d, d) / (n.radius * n.radius));
-          share[m] *= (2 * k - f) / s1;
-        }
-        total += share[m];
-      }
+      for (double sh : share) total += sh;
       if (total > 1e-6 * T) {
         double step = std::clamp(-(f - T) / total, -max_request, max_request);
         for (size_t m = 0; m < reach.size(); ++m) {
@@ -427,12 +521,7 @@ RadiusCalibration calibrate_radii(const FieldSettings& field, std::vector<SceneN
       // Outside every support (or where the field is flat): the node whose solo surface is
       // nearest grows until the sample lies well inside its support.
       ++out.unreached;
-      size_t nearest = 0;
-      double best = INFINITY;
-      for (size_t i = 0; i < nodes.size(); ++i) {
-        double gap = glm::length(s.point - nodes[i].centre) - nodes[i].radius;
-        if (gap < best) best = gap, nearest = i;
-      }
+      size_t nearest = nearest_support(nodes, s.point);
       double grow = std::log(glm::length(s.point - nodes[nearest].centre) / nodes[nearest].radius) + 0.1;
       request[nearest] += std::clamp(grow, 0.0, 2 * max_request);
       weight[nearest] += 1;
@@ -449,6 +538,202 @@ RadiusCalibration calibrate_radii(const FieldSettings& field, std::vector<SceneN
     out.last_step = largest;
     if (largest < 1e-3) break;
   }
+  return out;
+}
+
+JoinRepair repair_axis_joins(const FieldSettings& field, std::vector<SceneNode>& nodes, const std::vector<MedialBall>& balls,
+                              const std::vector<AxisLink>& links, double margin, double max_radius, int max_sweeps)
+{
+  const RenderParams params = kernel_params(field);
+  const double goal = field.threshold * margin;
+  const double max_step = 0.1;  // |change of log R| per sweep: small steps, so the surface bulges least
+  // Points along every link, at most a quarter of the smaller ball's radius apart. A link
+  // with F < T somewhere on it is broken; it splits the fitted solid when good balls (F >= T
+  // at the centre) lie on both of its sides in the tree, and only then is it repaired: a
+  // broken link with nothing good beyond it is an end of the axis the fit rounds off (a box's
+  // corner), where growing nodes would only bulge the surface. A repaired link also gets,
+  // around each point, four at half the radius of the balls' union there, because F >= T on
+  // the axis alone would repair a break into a thread thinner than anything a user would
+  // call a leg.
+  std::vector<uint32_t> reach;
+  std::vector<double> share;
+  std::vector<glm::dvec3> points;
+  JoinRepair out;
+  {
+    std::vector<double> radii;
+    std::vector<glm::dvec3> centres = node_centres(nodes, radii);
+    SphereGrid grid(centres, radii);
+    auto field_at = [&](glm::dvec3 x) {
+      grid.containing(x, reach);
+      return field_and_log_radius_slopes(field, params, nodes, reach, x, share);
+    };
+    auto link_points = [&](const AxisLink& l, std::vector<glm::dvec3>* around) {
+      const MedialBall &ba = balls[l.a], &bb = balls[l.b];
+      glm::dvec3 ab = bb.centre - ba.centre;
+      double d = glm::length(ab);
+      glm::dvec3 axis = d > 0 ? ab / d : glm::dvec3(1, 0, 0);
+      glm::dvec3 side = glm::normalize(glm::cross(axis, std::fabs(axis.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0)));
+      glm::dvec3 up = glm::cross(axis, side);
+      int n = std::clamp(static_cast<int>(std::ceil(d / (0.25 * std::min(ba.radius, bb.radius)))), 1, 64);
+      std::vector<glm::dvec3> on;
+      for (int k = 0; k <= n; ++k) {
+        double u = d * k / n;
+        glm::dvec3 x = ba.centre + axis * u;
+        on.push_back(x);
+        if (!around) continue;
+        double waist = std::max(std::sqrt(std::max(ba.radius * ba.radius - u * u, 0.0)),
+                                std::sqrt(std::max(bb.radius * bb.radius - (d - u) * (d - u), 0.0)));
+        for (glm::dvec3 dir : {side, -side, up, -up}) around->push_back(x + 0.5 * waist * dir);
+      }
+      return on;
+    };
+    std::vector<char> good(balls.size()), broken(links.size(), 0);
+    for (size_t b = 0; b < balls.size(); ++b) good[b] = field_at(balls[b].centre) >= field.threshold;
+    for (size_t e = 0; e < links.size(); ++e) {
+      std::vector<glm::dvec3> on = link_points(links[e], nullptr);
+      out.points += on.size();
+      for (const glm::dvec3& x : on)
+        if (field_at(x) < field.threshold) {
+          broken[e] = 1;
+          break;
+        }
+    }
+    // The parts of the fitted solid the axis sees: good balls joined by unbroken links, or by
+    // a straight segment with F >= T all along (a good ball at a box's edge, whose tree path
+    // runs through the rounded-off edge, still touches the solid sideways).
+    std::vector<uint32_t> part(balls.size());
+    for (size_t b = 0; b < balls.size(); ++b) part[b] = static_cast<uint32_t>(b);
+    auto root = [&](uint32_t v) {
+      while (part[v] != v) v = part[v] = part[part[v]];
+      return v;
+    };
+    for (size_t e = 0; e < links.size(); ++e)
+      if (!broken[e]) part[root(links[e].a)] = root(links[e].b);
+    {
+      std::vector<glm::dvec3> good_centres;
+      std::vector<uint32_t> good_index;
+      double largest = 0;
+      for (size_t b = 0; b < balls.size(); ++b)
+        if (good[b]) good_centres.push_back(balls[b].centre), good_index.push_back(static_cast<uint32_t>(b)), largest = std::max(largest, balls[b].radius);
+      SphereGrid near_grid(good_centres, std::vector<double>(good_centres.size(), 0.0), std::max(largest, 1e-9));
+      std::vector<uint32_t> near;
+      for (size_t g = 0; g < good_index.size(); ++g) {
+        const MedialBall& a = balls[good_index[g]];
+        near_grid.within(a.centre, 4 * a.radius, near);
+        for (uint32_t h : near) {
+          uint32_t b = good_index[h];
+          if (root(b) == root(good_index[g])) continue;
+          glm::dvec3 ab = balls[b].centre - a.centre;
+          int n = std::clamp(static_cast<int>(std::ceil(glm::length(ab) / (0.25 * std::min(a.radius, balls[b].radius)))), 1, 64);
+          bool solid = true;
+          for (int k = 1; k < n && solid; ++k) solid = field_at(a.centre + ab * (static_cast<double>(k) / n)) >= field.threshold;
+          if (solid) part[root(b)] = root(good_index[g]);
+        }
+      }
+    }
+    // Each tree's largest part is its main one; every other part is joined to the nearest
+    // ball of the main part along the tree, repairing the broken links on the way.
+    std::vector<std::vector<std::pair<uint32_t, uint32_t>>> adjacent(balls.size());  // (ball, link)
+    for (size_t e = 0; e < links.size(); ++e) {
+      adjacent[links[e].a].push_back({links[e].b, static_cast<uint32_t>(e)});
+      adjacent[links[e].b].push_back({links[e].a, static_cast<uint32_t>(e)});
+    }
+    std::vector<int32_t> tree_of(balls.size(), -1);
+    std::vector<std::vector<uint32_t>> trees;
+    for (size_t r = 0; r < balls.size(); ++r) {
+      if (tree_of[r] >= 0) continue;
+      std::vector<uint32_t> members{static_cast<uint32_t>(r)};
+      tree_of[r] = static_cast<int32_t>(trees.size());
+      for (size_t i = 0; i < members.size(); ++i)
+        for (auto [w, e] : adjacent[members[i]])
+          if (tree_of[w] < 0) tree_of[w] = tree_of[r], members.push_back(w);
+      trees.push_back(std::move(members));
+    }
+    std::vector<char> repair(links.size(), 0);
+    std::vector<uint32_t> via(balls.size());
+    for (const std::vector<uint32_t>& members : trees) {
+      std::unordered_map<uint32_t, size_t> size_of;
+      for (uint32_t v : members)
+        if (good[v]) ++size_of[root(v)];
+      if (size_of.size() < 2) continue;
+      uint32_t main_part = 0;
+      size_t main_size = 0;
+      for (auto [p, n] : size_of)
+        if (n > main_size || (n == main_size && p < main_part)) main_part = p, main_size = n;
+      for (auto [p, n] : size_of) {
+        if (p == main_part) continue;
+        // Breadth-first from the part's balls to the first ball of the main part.
+        std::vector<uint32_t> frontier;
+        std::unordered_map<uint32_t, uint32_t> came;  // ball -> link it was reached by
+        for (uint32_t v : members)
+          if (good[v] && root(v) == p) frontier.push_back(v), came[v] = UINT32_MAX;
+        uint32_t reached = UINT32_MAX;
+        for (size_t i = 0; i < frontier.size() && reached == UINT32_MAX; ++i)
+          for (auto [w, e] : adjacent[frontier[i]]) {
+            if (came.count(w)) continue;
+            came[w] = e;
+            if (good[w] && root(w) == main_part) {
+              reached = w;
+              break;
+            }
+            frontier.push_back(w);
+          }
+        for (uint32_t v = reached; v != UINT32_MAX && came[v] != UINT32_MAX;) {
+          uint32_t e = came[v];
+          if (broken[e]) repair[e] = 1;
+          v = links[e].a == v ? links[e].b : links[e].a;
+        }
+      }
+    }
+    for (size_t e = 0; e < links.size(); ++e) {
+      if (!repair[e]) continue;
+      ++out.broken_links;
+      std::vector<glm::dvec3> around;
+      std::vector<glm::dvec3> on = link_points(links[e], &around);
+      points.insert(points.end(), on.begin(), on.end());
+      points.insert(points.end(), around.begin(), around.end());
+    }
+  }
+  std::vector<double> request(nodes.size());
+  std::vector<char> grown(nodes.size(), 0);
+  for (int sweep = 0; sweep <= max_sweeps; ++sweep) {
+    std::vector<double> radii;
+    std::vector<glm::dvec3> centres = node_centres(nodes, radii);
+    SphereGrid grid(centres, radii);
+    std::fill(request.begin(), request.end(), 0.0);
+    size_t low = 0;
+    for (const glm::dvec3& x : points) {
+      grid.containing(x, reach);
+      double f = field_and_log_radius_slopes(field, params, nodes, reach, x, share);
+      if (f >= goal) continue;
+      ++low;
+      // Only growth: the node that raises F here most takes the whole step; outside every
+      // support, the nearest support grows to hold x.
+      size_t best = 0;
+      for (size_t m = 1; m < share.size(); ++m)
+        if (share[m] > share[best]) best = m;
+      size_t i;
+      double step;
+      if (!share.empty() && share[best] > 1e-6 * goal) {
+        i = reach[best];
+        step = (goal - f) / share[best];
+      } else {
+        i = nearest_support(nodes, x);
+        step = std::log(glm::length(x - nodes[i].centre) / nodes[i].radius) + 0.05;
+      }
+      request[i] = std::max(request[i], std::clamp(step, 0.0, max_step));
+    }
+    if (sweep == 0) out.low_before = low;
+    out.low_after = low;
+    out.sweeps = sweep;
+    if (low == 0 || sweep == max_sweeps) break;
+    for (size_t i = 0; i < nodes.size(); ++i)
+      if (request[i] > 0) {
+        nodes[i].radius = std::min(nodes[i].radius * std::exp(request[i]), max_radius);
+        grown[i] = 1;
+      }
+  }
+  for (char g : grown) out.nodes_grown += g;
   return out;
 }
 

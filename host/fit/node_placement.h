@@ -31,13 +31,26 @@ std::vector<MedialBall> medial_balls(const MeshBvh& bvh, const FitSamples& sampl
 // duplicates only cost solver time.
 std::vector<MedialBall> spaced_balls(const std::vector<MedialBall>& balls, double spacing);
 
-// Inside points between overlapping balls that nothing else lies between: the midpoint of
-// two balls whose centres are d apart, d < r_a + r_b and d > min(r_a, r_b), with no other
-// ball's centre within d / 2 of it (the segment between the centres lies inside their
-// union), with its exact distance to the surface. Along a leg the ball centres can lie a few
-// radii apart, and without these the axis samples left the fitted field free to dip below T
-// between them, breaking the leg.
-std::vector<MedialBall> bridge_balls(const MeshBvh& bvh, const std::vector<MedialBall>& balls, double diagonal);
+// Two overlapping balls of the medial axis whose centres nothing else lies between: the
+// centres are d apart, d < r_a + r_b and d > min(r_a, r_b), and no other ball's centre lies
+// within d / 2 of the midpoint, so the segment between the centres lies inside their union
+// (inside the target).
+struct AxisLink {
+  uint32_t a, b;  // indices into the balls
+};
+std::vector<AxisLink> axis_links(const std::vector<MedialBall>& balls, double diagonal);
+
+// The shortest links that join the balls into one tree per part of the target (a minimum
+// spanning forest, which along a leg is the chain of its balls): between overlapping balls
+// (the segment lies inside their union), or up to twice as far apart where the segment
+// stays well inside the target.
+std::vector<AxisLink> axis_tree(const MeshBvh& bvh, const std::vector<MedialBall>& balls, double diagonal);
+
+// The links' midpoints, with their exact distance to the surface. Along a leg the ball
+// centres can lie a few radii apart, and without these the axis samples left the fitted field
+// free to dip below T between them, breaking the leg.
+std::vector<MedialBall> bridge_balls(const MeshBvh& bvh, const std::vector<MedialBall>& balls,
+                                     const std::vector<AxisLink>& links);
 
 // Which balls lie on a tube (a leg, a tail, a bar: their neighbours within twice their
 // radius line up along one direction) rather than on a sheet or in a blob.
@@ -90,5 +103,24 @@ struct RadiusCalibration {
 // the sample lies inside its support. Radii stay within [min_radius, max_radius].
 RadiusCalibration calibrate_radii(const FieldSettings& field, std::vector<SceneNode>& nodes, const FitSamples& samples,
                                   double min_radius, double max_radius, int max_sweeps = 40);
+
+struct JoinRepair {
+  size_t points = 0;        // points checked along the links
+  size_t broken_links = 0;  // links with F < T somewhere along them and good balls on both sides
+  size_t low_before = 0;    // points of the broken links (and around them) below the goal before the repair
+  size_t low_after = 0;     // ... and after it (0 unless the sweeps ran out)
+  size_t nodes_grown = 0;
+  int sweeps = 0;
+};
+
+// After the fit: the segments of the medial axis lie inside the target, so F must reach T
+// all along them, or a thin part (a leg, a handle) breaks into beads, which the least-squares
+// fit accepts when few samples see the gap. On each link where F < T somewhere and that
+// separates balls with F >= T at their centres, the node that raises F most at each point
+// below margin x T (on the link and around it) grows: radii only ever grow, by small steps,
+// and only at breaks, so the surface moves least; a point outside every support makes the
+// nearest support reach it.
+JoinRepair repair_axis_joins(const FieldSettings& field, std::vector<SceneNode>& nodes, const std::vector<MedialBall>& balls,
+                             const std::vector<AxisLink>& links, double margin, double max_radius, int max_sweeps = 60);
 
 }  // namespace bc::fit

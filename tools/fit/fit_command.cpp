@@ -43,6 +43,8 @@ const char* kFitUsage =
     "  --no-axis-samples     do not add the inscribed balls' centres as inside samples\n"
     "  --axis-spacing K      axis samples at least K x their ball's radius apart (default 0.5)\n"
     "  --calibration-sweeps N  per-node radius calibration sweeps after the common factor (default 40; 0: none)\n"
+    "  --join-margin M       after the fit, where the medial axis breaks (F < T), grow nodes until\n"
+    "                        F >= M x T on and around it (default 1.05; 0: no repair)\n"
     "  --metric-grid N       grid cells along the longest side for the error (default 160)\n"
     "  --threads N           solver and sampling threads (default 2)\n"
     "  --device NAME|INDEX   OpenCL device for --image\n"
@@ -108,6 +110,7 @@ int run_fit_command(const std::vector<std::string>& argv)
       .value("--axis-weight", number_in("--axis-weight", rq.fit.axis_weight, 0, 1e6))
       .value("--thin-tolerance", number_in("--thin-tolerance", rq.relative_tolerance, 0.01, 100))
       .integer("--calibration-sweeps", rq.calibration_sweeps, 0, 10000)
+      .value("--join-margin", number_in("--join-margin", rq.join_margin, 0, 10))
       .integer("--metric-grid", rq.metrics.grid_resolution, 8, 1024)
       .integer("--threads", rq.fit.threads, 1, 256)
       .text("--device", rq.device)
