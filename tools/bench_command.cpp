@@ -11,6 +11,7 @@
 
 #include "bench/device_sweep.h"
 #include "app/command_line.h"
+#include "app/render_job.h"
 #include "bench/input_bench.h"
 #include "bench/povray_peer.h"
 #include "bench/scale_bench.h"
@@ -18,7 +19,6 @@
 #include "bench/tradeoff.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
-#include "render/sph_volumes.h"
 #include "scene/scene_writer.h"
 
 #include <nlohmann/json.hpp>
@@ -129,15 +129,17 @@ int bench_tradeoff(int argc, char** argv, int i)
   if (!t.parse(bench_args(argc, argv, i))) return 0;
   if (scenes.empty() && dense.empty()) usage_fail("bench tradeoff: no scene given (see blobcast bench --help)");
   if (csv.empty() && plot.empty()) usage_fail("bench tradeoff: give --csv OUT.csv and/or --plot OUT.png");
-  ClRuntime runtime(device);
+  RenderSession session(device);
+  ClRuntime& runtime = session.runtime();
   std::printf("bench tradeoff: device: %s\n", runtime.description().c_str());
   std::vector<Scene> loaded;
+  SettingsPatch size;
+  if (width) size.width = width;
+  if (height) size.height = height;
   for (const std::string& path : scenes) {
-    Scene s = load_scene(path);
-    if (width) s.camera.width = width;
-    if (height) s.camera.height = height;
-    validate_scene(s);
-    loaded.push_back(resolve_sph_volumes(s, &runtime));
+    SceneSource source;
+    source.scene_path = path;
+    loaded.push_back(resolve_job_scene(load_patched_scene(source, size), &session));
   }
   for (size_t n : dense) {
     Scene s = scale_scene(ScaleLayout::Dense, n, width ? width : 512);

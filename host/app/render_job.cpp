@@ -121,6 +121,7 @@ RenderSession::~RenderSession() = default;
 
 ClRuntime& RenderSession::runtime()
 {
+  if (external_) return *external_;
   if (!runtime_) runtime_ = std::make_unique<ClRuntime>(device_);
   return *runtime_;
 }
@@ -138,6 +139,13 @@ Scene load_patched_scene(const SceneSource& source, const SettingsPatch& patch)
   apply_settings_patch(patch, scene);
   validate_scene(scene);
   return scene;
+}
+
+Scene resolve_job_scene(Scene scene, RenderSession* session, double* seconds)
+{
+  if (seconds) *seconds = 0;
+  if (scene.field.mode != BC_MODE_SPH) return scene;
+  return resolve_sph_volumes(scene, session ? &session->runtime() : nullptr, seconds);
 }
 
 RenderResult run_render_job(RenderSession& session, const RenderRequest& q, std::FILE* log)
@@ -176,7 +184,7 @@ RenderResult run_render_job(RenderSession& session, const RenderRequest& q, std:
     result.device = host_engine_description(q.engine);
   }
   if (scene.field.mode == BC_MODE_SPH) {
-    scene = resolve_sph_volumes(scene, on_device ? &session.runtime() : nullptr, &result.sph_seconds);
+    scene = resolve_job_scene(std::move(scene), on_device ? &session : nullptr, &result.sph_seconds);
     log_line(log, "blobcast: sph: normalised volumes of %zu particles in %.4f s (%s)\n", scene.nodes.size(),
              result.sph_seconds, on_device ? "device" : "host reference");
   }

@@ -66,18 +66,22 @@ struct RenderRequest {
 class RenderSession {
  public:
   explicit RenderSession(std::string device = {}) : device_(std::move(device)) {}
+  // On a runtime made elsewhere (the viewer's, which shares the window's GL context): the
+  // session does not own it, and it must outlive the session.
+  explicit RenderSession(ClRuntime& runtime) : external_(&runtime) {}
   ~RenderSession();
   RenderSession(const RenderSession&) = delete;
   RenderSession& operator=(const RenderSession&) = delete;
   ClRuntime& runtime();
   DeviceRenderer& renderer();
-  bool has_runtime() const { return runtime_ != nullptr; }
+  bool has_runtime() const { return external_ || runtime_; }
   size_t jobs() const { return jobs_; }
   void count_job() { ++jobs_; }
   const std::string& device() const { return device_; }
 
  private:
   std::string device_;
+  ClRuntime* external_ = nullptr;
   std::unique_ptr<ClRuntime> runtime_;
   std::unique_ptr<DeviceRenderer> renderer_;
   size_t jobs_ = 0;
@@ -105,6 +109,12 @@ ExrCamera exr_camera(const Camera& camera);
 // The source's scene with the patch applied, validated (once): what a job renders before `sph`
 // volumes are resolved (the viewer's loads and reloads).
 Scene load_patched_scene(const SceneSource& source, const SettingsPatch& patch);
+
+// The job's step after validation: with `field.mode: sph`, the particles' normalised volumes,
+// on the session's device (nullptr: the host reference). `seconds` gets the time it took. The
+// benches and the viewer, which prepare and render frames their own way, take their scenes
+// from here and load_patched_scene, as a job does.
+Scene resolve_job_scene(Scene scene, RenderSession* session, double* seconds = nullptr);
 
 // Runs one job. `log` (stdout for the CLI, nullptr for none) gets the lines `blobcast render`
 // prints, as the job goes. Throws bc::Error naming the input and the cause.

@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cl/cl_runtime.h"
+#include "app/render_job.h"
 #include "core/error.h"
 #include "fit/blob_field.h"
 #include "fit/comparison_image.h"
@@ -20,7 +20,6 @@
 #include "io/atomic_file.h"
 #include "io/image_output.h"
 #include "render/frame_setup.h"
-#include "render/renderer.h"
 #include "scene/scene_writer.h"
 
 namespace bc::fit {
@@ -169,10 +168,12 @@ FitOutcome run_fit(const FitRequest& rq, std::ostream* progress, std::ostream* w
   // Image: target (CPU ray caster) | fit (DeviceRenderer) | error on the target, same camera.
   if (!rq.image_path.empty()) {
     t = Clock::now();
-    FrameSetup frame = prepare_frame(out.scene);
-    ClRuntime runtime(rq.device);
-    DeviceRenderer renderer(runtime);
-    RenderedImage fitted = renderer.render(frame);
+    RenderSession session(rq.device);
+    RenderRequest job;
+    job.source.scene = out.scene;
+    RenderResult fitted_job = run_render_job(session, job, nullptr);
+    const RenderedImage& fitted = fitted_job.image;
+    FrameSetup frame = prepare_frame(out.scene);  // the target's rays: the same camera
     std::vector<glm::dvec3> hits;
     RenderedImage target = render_mesh(bvh, frame, out.scene.camera.position, rq.fit.threads, &hits);
     FitDistance distance(field, measured.iso, measured.spacing, L);
@@ -186,7 +187,7 @@ FitOutcome run_fit(const FitRequest& rq, std::ostream* progress, std::ostream* w
     write_image(rq.image_path, comparison_image(target, fitted, error_panel(target, error, rq.error_full_scale), numbers));
     out.image_seconds = since(t);
     if (progress)
-      *progress << "fit: image " << rq.image_path << " (target | fit on " << runtime.description() << " | error)\n";
+      *progress << "fit: image " << rq.image_path << " (target | fit on " << fitted_job.device << " | error)\n";
   }
   out.total_seconds = since(t_start);
   if (!rq.report_path.empty()) write_file_atomically(rq.report_path, fit_report_json(rq, out));

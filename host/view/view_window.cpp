@@ -14,10 +14,10 @@
 #include <link.h>
 #endif
 
+#include "app/render_job.h"
 #include "core/shared_types_host.h"
 #include "render/frame_setup.h"
 #include "render/renderer.h"
-#include "render/sph_volumes.h"
 #include "scene/scene_writer.h"
 #include "view/display_path.h"
 #include "io/bitmap_font.h"
@@ -252,14 +252,12 @@ int run_view(const ViewOptions& opt)
               reinterpret_cast<const char*>(glGetString(GL_VERSION)));
   std::printf("display: %s\n", display_path_text(display).c_str());
   std::unique_ptr<FrameTexture> texture = make_frame_texture(display.path, runtime);
-  DeviceRenderer renderer(runtime);
+  RenderSession session(runtime);  // the job's steps and kernels on the window's runtime
+  DeviceRenderer& renderer = session.renderer();
 
   std::unique_ptr<ViewSimulation> sim;
   if (opt.make_simulation) sim = opt.make_simulation(runtime);
-  auto resolve = [&](Scene s) {
-    if (s.field.mode == BC_MODE_SPH) s = resolve_sph_volumes(s, &runtime);
-    return s;
-  };
+  auto resolve = [&](Scene s) { return resolve_job_scene(std::move(s), &session); };
   scene = resolve(scene);
 
   QualitySettings quality;
