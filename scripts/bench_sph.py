@@ -5,7 +5,8 @@ parameters at a fine cube size, and Embree (embreex) ray-casts that mesh with th
 pinhole camera. Prints both times, their ratio, and the agreement (coverage and depth).
 
 usage: bench_sph.py [FRAME ...] [--size 512] [--cube 0.5] [--blobcast build/bin/blobcast]
-Frames default to the bunny and the 24k dam-break frame in ../shared/data/particles.
+Frames default to the bunny and the 24k dam-break frame in ../shared/data/particles, or,
+without ../shared, to the repository's data/particles/dam_break_8k.ply.
 Needs: pip install pysplashsurf embreex numpy OpenEXR (the script says so when they are missing)."""
 import argparse
 import json
@@ -127,6 +128,11 @@ def main():
     a = ap.parse_args()
     np = need("numpy", "numpy")
     frames = a.frames or [os.path.join(SHARED, f) for f in DEFAULT_FRAMES]
+    if not a.frames and not all(os.path.exists(f) for f in frames):
+        # Without ../shared: the repository's own frame (8301 particles of `blobcast sim tank`,
+        # support 0.1 in the file, as the shared frames are rendered).
+        frames = [os.path.join(ROOT, "data", "particles", "dam_break_8k.ply")]
+        print(f"bench sph: the shared SPH frames are absent (../shared/data/particles): using {frames[0]}")
     for frame in frames:
         if not os.path.exists(frame):
             sys.exit(f"bench sph: {frame} is missing (the shared SPH frames live in ../shared/data/particles)")
