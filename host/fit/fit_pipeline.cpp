@@ -251,13 +251,10 @@ std::string fit_report_json(const FitRequest& rq, const FitOutcome& o)
                 {"target_components", o.mesh.components},
                 {"normal_mean_degrees", o.error.normal_mean_degrees},
                 {"grid_resolution", o.error.grid_resolution}};
-  j["join_repair"] = {{"margin", rq.join_margin},
-                      {"points_on_links", o.join_repair.points},
-                      {"broken_links", o.join_repair.broken_links},
-                      {"below_margin_before", o.join_repair.low_before},
-                      {"below_margin_after", o.join_repair.low_after},
-                      {"nodes_grown", o.join_repair.nodes_grown},
-                      {"sweeps", o.join_repair.sweeps}};
+  const JoinRepair& jr = o.join_repair;
+  j["join_repair"] = {{"margin", rq.join_margin}, {"broken_links", jr.broken_links},
+                      {"points", {{"on_links", jr.points}, {"below_margin_before", jr.low_before}, {"below_margin_after", jr.low_after}}},
+                      {"nodes_grown", jr.nodes_grown}, {"sweeps", jr.sweeps}};
   j["seconds"] = {{"sampling", o.sampling_seconds},
                   {"placement", o.placement_seconds},
                   {"solve", o.result.seconds},

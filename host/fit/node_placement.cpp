@@ -170,6 +170,25 @@ double largest_eigen(const glm::dmat3& m, glm::dvec3& v)
 
 }  // namespace
 
+namespace {
+
+// The balls' centres, in a grid for neighbour queries, and the largest radius.
+struct BallCentres {
+  std::vector<glm::dvec3> centres;
+  double largest = 0;
+  SphereGrid grid;
+  BallCentres(const std::vector<MedialBall>& balls, double diagonal)
+  {
+    for (const MedialBall& b : balls) {
+      centres.push_back(b.centre);
+      largest = std::max(largest, b.radius);
+    }
+    grid = SphereGrid(centres, std::vector<double>(centres.size(), 0.0), diagonal / 64);
+  }
+};
+
+}  // namespace
+
 std::vector<MedialBall> spaced_balls(const std::vector<MedialBall>& balls, double spacing)
 {
   std::vector<size_t> order(balls.size());
@@ -192,13 +211,10 @@ std::vector<MedialBall> spaced_balls(const std::vector<MedialBall>& balls, doubl
 
 std::vector<AxisLink> axis_links(const std::vector<MedialBall>& balls, double diagonal)
 {
-  std::vector<glm::dvec3> centres;
-  double largest = 0;
-  for (const MedialBall& b : balls) {
-    centres.push_back(b.centre);
-    largest = std::max(largest, b.radius);
-  }
-  SphereGrid grid(centres, std::vector<double>(centres.size(), 0.0), diagonal / 64);
+  BallCentres ball_centres(balls, diagonal);
+  const std::vector<glm::dvec3>& centres = ball_centres.centres;
+  const double largest = ball_centres.largest;
+  const SphereGrid& grid = ball_centres.grid;
   std::vector<AxisLink> links;
   std::vector<uint32_t> near, between;
   for (size_t a = 0; a < balls.size(); ++a) {
@@ -221,13 +237,10 @@ std::vector<AxisLink> axis_links(const std::vector<MedialBall>& balls, double di
 
 std::vector<AxisLink> axis_tree(const MeshBvh& bvh, const std::vector<MedialBall>& balls, double diagonal)
 {
-  std::vector<glm::dvec3> centres;
-  double largest = 0;
-  for (const MedialBall& b : balls) {
-    centres.push_back(b.centre);
-    largest = std::max(largest, b.radius);
-  }
-  SphereGrid grid(centres, std::vector<double>(centres.size(), 0.0), diagonal / 64);
+  BallCentres ball_centres(balls, diagonal);
+  const std::vector<glm::dvec3>& centres = ball_centres.centres;
+  const double largest = ball_centres.largest;
+  const SphereGrid& grid = ball_centres.grid;
   struct Edge {
     double length;
     uint32_t a, b;
