@@ -117,25 +117,9 @@ TEST(DeviceBinning, NeverDropsANodeARayMeets)
   Scene scene = random_binning_scene(99u, 120, 40, 2, 72, 56, 8);
   FrameSetup frame = prepare_frame(scene);
   TileBins dev = device_lists(frame);
-  const RenderParams& p = frame.params;
-  size_t missing = 0, checked = 0;
-  for (int j = 0; j < p.height; ++j)
-    for (int i = 0; i < p.width; ++i) {
-      glm::dvec3 d = pixel_ray(scene, i, j);
-      size_t tile = size_t(j / p.tile_size) * p.tiles_x + i / p.tile_size;
-      std::vector<bool> listed(frame.nodes64.size(), false);
-      for (uint32_t k = dev.offset[tile]; k < dev.offset[tile + 1]; ++k) listed[dev.node_index[k]] = true;
-      for (uint32_t n = 0; n < frame.nodes64.size(); ++n) {
-        const auto& node = frame.nodes64[n];
-        glm::dvec3 c(node.centre_radius.x, node.centre_radius.y, node.centre_radius.z);
-        double b = glm::dot(c, d);
-        if (glm::length(c - b * d) >= node.centre_radius.w || b + node.centre_radius.w < 0) continue;
-        ++checked;
-        missing += !listed[n];
-      }
-    }
-  EXPECT_GT(checked, 20000u);
-  EXPECT_EQ(missing, 0u);
+  TileListCheck check = check_tile_lists(scene, frame, dev);
+  EXPECT_GT(check.checked, 20000u);
+  EXPECT_EQ(check.missing, 0u);
 }
 
 // 70 000 nodes around the camera: every one covers the whole (small) screen, so each tile's

@@ -81,25 +81,9 @@ TEST(TileBinning, NeverDropsANodeARayMeets)
   Scene scene = random_scene(BC_KERNEL_POLY6, BC_MODE_SUM, 99u);
   scene.render.tile_size = 8;
   FrameSetup frame = prepare_frame(scene);
-  const RenderParams& p = frame.params;
-  size_t missing = 0, checked = 0;
-  for (int j = 0; j < p.height; ++j)
-    for (int i = 0; i < p.width; ++i) {
-      glm::dvec3 d = pixel_ray(scene, i, j);
-      size_t tile = size_t(j / p.tile_size) * p.tiles_x + i / p.tile_size;
-      std::vector<uint32_t> list(frame.bins.node_index.begin() + frame.bins.offset[tile],
-                                 frame.bins.node_index.begin() + frame.bins.offset[tile + 1]);
-      for (uint32_t n = 0; n < frame.nodes64.size(); ++n) {
-        const auto& node = frame.nodes64[n];
-        glm::dvec3 c(node.centre_radius.x, node.centre_radius.y, node.centre_radius.z);
-        double b = glm::dot(c, d);
-        if (glm::length(c - b * d) >= node.centre_radius.w || b + node.centre_radius.w < 0) continue;
-        ++checked;
-        if (std::find(list.begin(), list.end(), n) == list.end()) ++missing;
-      }
-    }
-  EXPECT_GT(checked, 1000u);
-  EXPECT_EQ(missing, 0u);
+  TileListCheck check = check_tile_lists(scene, frame, frame.bins);
+  EXPECT_GT(check.checked, 1000u);
+  EXPECT_EQ(check.missing, 0u);
 }
 
 }  // namespace

@@ -68,6 +68,34 @@ inline glm::dvec3 pixel_ray(const Scene& s, int i, int j)
   return glm::normalize(f + (2 * (i + 0.5) / W - 1) * h * (W / H) * r + (1 - 2 * (j + 0.5) / H) * h * u);
 }
 
+// Compares tile lists with the exact per-pixel test in double (does the pixel's ray meet the
+// node's support sphere?): how many (pixel, node) pairs met, and how many of those the
+// pixel's tile list lacks.
+struct TileListCheck {
+  size_t checked = 0, missing = 0;
+};
+inline TileListCheck check_tile_lists(const Scene& scene, const FrameSetup& frame, const TileBins& bins)
+{
+  const RenderParams& p = frame.params;
+  TileListCheck out;
+  for (int j = 0; j < p.height; ++j)
+    for (int i = 0; i < p.width; ++i) {
+      glm::dvec3 d = pixel_ray(scene, i, j);
+      size_t tile = size_t(j / p.tile_size) * p.tiles_x + i / p.tile_size;
+      std::vector<bool> listed(frame.nodes64.size(), false);
+      for (uint32_t k = bins.offset[tile]; k < bins.offset[tile + 1]; ++k) listed[bins.node_index[k]] = true;
+      for (uint32_t n = 0; n < frame.nodes64.size(); ++n) {
+        const auto& node = frame.nodes64[n];
+        glm::dvec3 c(node.centre_radius.x, node.centre_radius.y, node.centre_radius.z);
+        double b = glm::dot(c, d);
+        if (glm::length(c - b * d) >= node.centre_radius.w || b + node.centre_radius.w < 0) continue;
+        ++out.checked;
+        out.missing += !listed[n];
+      }
+    }
+  return out;
+}
+
 inline const char* kernel_label(int k) { return kernel_name(k); }
 
 // Every kernel family in both field modes, for INSTANTIATE_TEST_SUITE_P, named "blob_sum" etc.

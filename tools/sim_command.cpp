@@ -90,6 +90,21 @@ void write_frames_scene(const Scene& scene, const std::string& frame_file, const
   write_file_atomically(path, doc.dump(2) + "\n");
 }
 
+// A frame of either simulation, its header comment naming it and its time.
+ParticleFrame sim_frame(const char* sim, std::vector<glm::vec3> positions, std::vector<glm::vec3> velocities,
+                        float radius, float strength, double time)
+{
+  ParticleFrame f;
+  f.positions = std::move(positions);
+  f.velocities = std::move(velocities);
+  f.radius = radius;
+  f.strength = strength;
+  char comment[128];
+  std::snprintf(comment, sizeof comment, "blobcast sim %s t=%.6f s", sim, time);
+  f.comment = comment;
+  return f;
+}
+
 std::string frame_name(long frame)
 {
   char buf[32];
@@ -154,15 +169,8 @@ int run_sim_command(const std::vector<std::string>& args)
     d.step_seconds = c.time_step;
     d.step = [t](int n) { t->step(n); };
     d.frame = [t, c]() {
-      ParticleFrame f;
+      ParticleFrame f = sim_frame("tank", t->positions(), t->velocities(), c.render_radius, c.render_strength, t->time());
       f.densities = t->densities();
-      f.positions = t->positions();
-      f.velocities = t->velocities();
-      f.radius = c.render_radius;
-      f.strength = c.render_strength;
-      char comment[128];
-      std::snprintf(comment, sizeof comment, "blobcast sim tank t=%.6f s", t->time());
-      f.comment = comment;
       return f;
     };
     d.report = [t]() {
@@ -194,17 +202,7 @@ int run_sim_command(const std::vector<std::string>& args)
     d.title = buf;
     d.step_seconds = c.time_step;
     d.step = [b](int n) { b->step(n); };
-    d.frame = [b, c]() {
-      ParticleFrame f;
-      f.positions = b->positions();
-      f.velocities = b->velocities();
-      f.radius = c.node_radius;
-      f.strength = c.node_strength;
-      char comment[128];
-      std::snprintf(comment, sizeof comment, "blobcast sim blend t=%.6f s", b->time());
-      f.comment = comment;
-      return f;
-    };
+    d.frame = [b, c]() { return sim_frame("blend", b->positions(), b->velocities(), c.node_radius, c.node_strength, b->time()); };
     d.report = [b]() {
       std::vector<glm::vec3> x = b->positions();
       char buf[256];

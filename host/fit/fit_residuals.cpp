@@ -151,6 +151,28 @@ void evaluate_sample_field(const ResidualContext& ctx, glm::dvec3 x, double cons
   }
 }
 
+namespace {
+
+// A sample's F - T over |G|~ = sqrt(|G|^2 + g0^2), the first-order signed distance both
+// residual kinds are made of, and its derivatives.
+struct ScaledExcess {
+  const SampleField& sf;
+  double gs2, gs, e;
+  ScaledExcess(const SampleField& field, const ResidualContext& c) : sf(field)
+  {
+    double g0 = c.gradient_floor;
+    gs2 = glm::dot(sf.g, sf.g) + g0 * g0;
+    gs = std::sqrt(gs2);
+    e = sf.f - c.threshold;
+  }
+  // G . dG/dp for parameter p of node m: half the derivative of |G|^2.
+  double g_dot_dg(int m, int p) const { return sf.g.x * sf.dg[m][0][p] + sf.g.y * sf.dg[m][1][p] + sf.g.z * sf.dg[m][2][p]; }
+  // d(e / |G|~)/dp.
+  double derivative(int m, int p, double g_dg) const { return sf.df[m][p] / gs - e * g_dg / (gs2 * gs); }
+};
+
+}  // namespace
+
 SurfaceSampleCost::SurfaceSampleCost(const ResidualContext* ctx, glm::dvec3 point, glm::dvec3 normal, SampleNodes nodes)
     : SampleCost(ctx, 4, std::move(nodes)), point_(point), normal_(normal)
 {
@@ -161,9 +183,8 @@ bool SurfaceSampleCost::Evaluate(double const* const* parameters, double* residu
   SampleField& sf = tls_field;
   field_at(point_, parameters, jacobians, sf, tls_jacobians);
   const ResidualContext& c = *ctx_;
-  double g0 = c.gradient_floor;
-  double gs2 = glm::dot(sf.g, sf.g) + g0 * g0, gs = std::sqrt(gs2);
-  double e = sf.f - c.threshold;
+  const ScaledExcess x(sf, c);
+  const double gs2 = x.gs2, gs = x.gs, e = x.e;
   double wd = c.distance_weight * c.inv_diagonal, wn = c.normal_weight;
   residuals[0] = wd * e / gs;
   for (int r = 0; r < 3; ++r) residuals[1 + r] = wn * (sf.g[r] / gs + normal_[r]);
@@ -172,8 +193,8 @@ bool SurfaceSampleCost::Evaluate(double const* const* parameters, double* residu
   for (int m = 0; m < nodes_.count; ++m) {
     std::array<double, kNodeParameters> row0, row[3];
     for (int p = 0; p < kNodeParameters; ++p) {
-      double g_dg = sf.g.x * sf.dg[m][0][p] + sf.g.y * sf.dg[m][1][p] + sf.g.z * sf.dg[m][2][p];
-      row0[p] = wd * (sf.df[m][p] / gs - e * g_dg / (gs2 * gs));
+      double g_dg = x.g_dot_dg(m, p);
+      row0[p] = wd * x.derivative(m, p, g_dg);
       for (int r = 0; r < 3; ++r) row[r][p] = wn * (sf.dg[m][r][p] / gs - sf.g[r] * g_dg / (gs2 * gs));
     }
     write_jacobian_row(jac, m, 0, row0);
@@ -193,10 +214,8 @@ bool VolumeSampleCost::Evaluate(double const* const* parameters, double* residua
   SampleField& sf = tls_field;
   field_at(point_, parameters, jacobians, sf, tls_jacobians);
   const ResidualContext& c = *ctx_;
-  double g0 = c.gradient_floor;
-  double gs2 = glm::dot(sf.g, sf.g) + g0 * g0, gs = std::sqrt(gs2);
-  double e = sf.f - c.threshold;
-  double signed_distance = side_ * e * c.inv_diagonal / gs;
+  const ScaledExcess x(sf, c);
+  double signed_distance = side_ * x.e * c.inv_diagonal / x.gs;
   bool active = signed_distance < margin_;
   residuals[0] = active ? weight_ * (margin_ - signed_distance) : 0;
   if (!jacobians) return std::isfinite(residuals[0]);
@@ -204,10 +223,7 @@ bool VolumeSampleCost::Evaluate(double const* const* parameters, double* residua
   double** jac = tls_jacobians.data();
   for (int m = 0; m < nodes_.count; ++m) {
     std::array<double, kNodeParameters> row;
-    for (int p = 0; p < kNodeParameters; ++p) {
-      double g_dg = sf.g.x * sf.dg[m][0][p] + sf.g.y * sf.dg[m][1][p] + sf.g.z * sf.dg[m][2][p];
-      row[p] = w * (sf.df[m][p] / gs - e * g_dg / (gs2 * gs));
-    }
+    for (int p = 0; p < kNodeParameters; ++p) row[p] = w * x.derivative(m, p, x.g_dot_dg(m, p));
     write_jacobian_row(jac, m, 0, row);
   }
   return std::isfinite(residuals[0]);
