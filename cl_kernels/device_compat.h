@@ -1,6 +1,7 @@
 /* Lets the shared headers compile both as OpenCL C (the device kernels) and as C++
  * (the host reference renderer), so the two agree by construction.
- * Under C++ the including file defines `real`, `real4`, `vec3r` and `NodeT` first
+ * Under C++ the including namespace defines `real`, `real4`, `vec3r` and `NodeT` first and
+ * includes host/core/opencl_builtin_standins.inc, the built-ins OpenCL C has and C++ lacks
  * (see host/core/ray_math_cpu.h); under OpenCL they are float types. */
 #ifndef BC_DEVICE_COMPAT_H
 #define BC_DEVICE_COMPAT_H
@@ -16,20 +17,22 @@ typedef float3 vec3r;
 #define BC_REAL_MAX FLT_MAX
 #define BC_REAL_EPS FLT_EPSILON
 /* The scene's variant is fixed at build time: the switches below fold away. */
-#define BC_KERNEL_OF(params) BC_KERNEL
-#define BC_MODE_OF(params) BC_MODE
-#define BC_METHOD_OF(params) BC_METHOD
+#define BC_KERNEL_OF(params) ((KernelFamily)BC_KERNEL)
+#define BC_MODE_OF(params) ((FieldMode)BC_MODE)
+#define BC_METHOD_OF(params) ((RootMethod)BC_METHOD)
 #else
 #define BC_FN inline
 #define BC_GLOBAL
 #define BC_CONSTANT
 typedef unsigned int uint;
+/* The vector of the including namespace's precision, as the device's float3 literal. */
+#define make_vec3r(x, y, z) (vec3r{(real)(x), (real)(y), (real)(z)})
 #define BC_REAL_MAX std::numeric_limits<real>::max()
 #define BC_REAL_EPS std::numeric_limits<real>::epsilon()
 /* The host reference chooses the variant at run time from the same parameters. */
-#define BC_KERNEL_OF(params) ((params)->kernel_family)
-#define BC_MODE_OF(params) ((params)->field_mode)
-#define BC_METHOD_OF(params) ((params)->method)
+#define BC_KERNEL_OF(params) ((KernelFamily)(params)->kernel_family)
+#define BC_MODE_OF(params) ((FieldMode)(params)->field_mode)
+#define BC_METHOD_OF(params) ((RootMethod)(params)->method)
 #endif
 
 #define BC_REAL(x) ((real)(x))

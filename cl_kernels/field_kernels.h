@@ -21,9 +21,10 @@ BC_FN real kernel_value(BC_CONSTANT const RenderParams* p, real q)
       real v = 2 - sigma;
       return BC_REAL(0.25) * v * v * v;
     }
-    default: /* BC_KERNEL_BLINN */
+    case BC_KERNEL_BLINN:
       return (exp(-(real)p->sharpness * q) - (real)p->blinn_floor) / (1 - (real)p->blinn_floor);
   }
+  return 0; /* unreachable: the switch lists every family */
 }
 
 BC_FN real kernel_slope(BC_CONSTANT const RenderParams* p, real q)
@@ -41,7 +42,8 @@ BC_FN real kernel_slope(BC_CONSTANT const RenderParams* p, real q)
       real v = 2 - sigma;
       return BC_REAL(-1.5) * v * v / sigma;
     }
-    default: /* BC_KERNEL_BLINN */
+    case BC_KERNEL_BLINN:
       return -(real)p->sharpness * exp(-(real)p->sharpness * q) / (1 - (real)p->blinn_floor);
   }
+  return 0; /* unreachable: the switch lists every family */
 }

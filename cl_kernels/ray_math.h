@@ -152,13 +152,14 @@ BC_FN void kernel_value_slope_masked(BC_CONSTANT const RenderParams* p, real q, 
             (1 - near_centre) * (BC_REAL(-1.5) * v * v / fmax(sigma, (real)1));
       return;
     }
-    default: { /* BC_KERNEL_BLINN */
+    case BC_KERNEL_BLINN: {
       real e = exp(-(real)p->sharpness * fmin(q, (real)1));
       *k = inside * (e - (real)p->blinn_floor) / (1 - (real)p->blinn_floor);
       *dk = inside * -(real)p->sharpness * e / (1 - (real)p->blinn_floor);
       return;
     }
   }
+  *k = 0, *dk = 0; /* unreachable: the switch lists every family */
 }
 
 /* The cache's sum in BC_LANES independent partial sums: no dependence between lanes and no
@@ -271,7 +272,7 @@ typedef struct {
 
 BC_FN BoundRounding bound_rounding(BC_CONSTANT const RenderParams* p)
 {
-  BoundRounding r;
+  BoundRounding r = {0, 0, 0}; /* every family sets all three below */
   switch (BC_KERNEL_OF(p)) {
     case BC_KERNEL_POLY6:
       r.value = 40, r.slope = 82, r.lipschitz = 3;
@@ -285,7 +286,7 @@ BC_FN BoundRounding bound_rounding(BC_CONSTANT const RenderParams* p)
     case BC_KERNEL_CUBIC:
       r.value = 96, r.slope = 120, r.lipschitz = 6;
       break;
-    default: { /* BC_KERNEL_BLINN: the error of exp, amplified by 1 / (1 - e^-a) */
+    case BC_KERNEL_BLINN: { /* the error of exp, amplified by 1 / (1 - e^-a) */
       real a = (real)p->sharpness, amp = 1 / (1 - (real)p->blinn_floor);
       r.value = 2 * ((6 * a + 14) * amp + 2);
       r.slope = 2 * ((6 * a * a + 16 * a) * amp + 2);

@@ -4,7 +4,13 @@
 #ifndef BC_SHARED_TYPES_H
 #define BC_SHARED_TYPES_H
 
-/* Kernel families: stable numbers, used as build-time defines (BC_KERNEL) and in scene files. */
+/* The variant and status lists, each written once as X(ID, number, "name in scene files")
+ * (statuses have no names): the enums below and the host's name tables (host/scene/scene.cpp)
+ * are generated from them, and a switch over an enum lists every entry (-Werror=switch, no
+ * default). The numbers are stable: build-time defines (BC_KERNEL, BC_MODE, BC_METHOD) and the
+ * int and uint fields of RenderParams and PixelResult, which keep their 32-bit types. */
+
+/* Kernel families, named in scene files. */
 #define BC_KERNEL_LIST(X) \
   X(POLY6, 0, "poly6")    \
   X(BLOB, 1, "blob")      \
@@ -12,29 +18,39 @@
   X(CUBIC, 3, "cubic")    \
   X(BLINN, 4, "blinn")
 
-#define BC_KERNEL_POLY6 0
-#define BC_KERNEL_BLOB 1
-#define BC_KERNEL_WYVILL 2
-#define BC_KERNEL_CUBIC 3
-#define BC_KERNEL_BLINN 4
-
-/* Field modes: F = sum K (poster eq. 1) or F = sum K^2 / sum K (eq. 2). */
-#define BC_MODE_SUM 0
-#define BC_MODE_RATIO 1
-/* Scene level only: splashsurf's SPH level set, rendered as BC_MODE_SUM once each particle's
- * strength is its normalised volume (host/render/sph_volumes.h). */
-#define BC_MODE_SPH 2
+/* Field modes: F = sum K (poster eq. 1) or F = sum K^2 / sum K (eq. 2). sph is scene level
+ * only: splashsurf's SPH level set, rendered as sum once each particle's strength is its
+ * normalised volume (host/render/sph_volumes.h). */
+#define BC_MODE_LIST(X) \
+  X(SUM, 0, "sum")      \
+  X(RATIO, 1, "ratio")  \
+  X(SPH, 2, "sph")
 
 /* Root-finding methods. */
-#define BC_METHOD_NEWTON 0
-#define BC_METHOD_NEWTON_INTERVAL 1
-#define BC_METHOD_INTERVAL 2
+#define BC_METHOD_LIST(X)                   \
+  X(NEWTON, 0, "newton")                    \
+  X(NEWTON_INTERVAL, 1, "newton+interval")  \
+  X(INTERVAL, 2, "interval")
 
-/* Per-pixel status. */
-#define BC_STATUS_MISS 0
-#define BC_STATUS_NEWTON 1     /* hit found by Newton (certified first when the method is newton+interval) */
-#define BC_STATUS_INTERVAL 2   /* hit isolated by the interval search */
-#define BC_STATUS_UNRESOLVED 3 /* the interval search ran out of budget: counted, never hidden */
+/* Per-pixel status (no names: it is a number in the EXR and the statistics). */
+#define BC_STATUS_LIST(X) \
+  X(MISS, 0)              \
+  X(NEWTON, 1)     /* hit found by Newton (certified first when the method is newton+interval) */ \
+  X(INTERVAL, 2)   /* hit isolated by the interval search */                                   \
+  X(UNRESOLVED, 3) /* the interval search ran out of budget: counted, never hidden */
+
+#define BC_KERNEL_ENUMERATOR(id, number, name) BC_KERNEL_##id = number,
+#define BC_MODE_ENUMERATOR(id, number, name) BC_MODE_##id = number,
+#define BC_METHOD_ENUMERATOR(id, number, name) BC_METHOD_##id = number,
+#define BC_STATUS_ENUMERATOR(id, number) BC_STATUS_##id = number,
+typedef enum { BC_KERNEL_LIST(BC_KERNEL_ENUMERATOR) } KernelFamily;
+typedef enum { BC_MODE_LIST(BC_MODE_ENUMERATOR) } FieldMode;
+typedef enum { BC_METHOD_LIST(BC_METHOD_ENUMERATOR) } RootMethod;
+typedef enum { BC_STATUS_LIST(BC_STATUS_ENUMERATOR) } PixelStatus;
+#undef BC_KERNEL_ENUMERATOR
+#undef BC_MODE_ENUMERATOR
+#undef BC_METHOD_ENUMERATOR
+#undef BC_STATUS_ENUMERATOR
 
 /* Pixel flags. */
 #define BC_FLAG_FELL_BACK 1u   /* the ray left Newton for the interval search */

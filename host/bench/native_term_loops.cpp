@@ -11,7 +11,7 @@
 #include "core/shared_types_host.h"
 // Not core/ray_math_cpu.h: its inline cpu32/cpu64 functions compiled here with -march=native
 // could be the copies the linker keeps for the whole program. This file's own namespace holds
-// everything it compiles.
+// everything it compiles, the OpenCL built-ins' stand-ins included.
 
 // The variant is fixed here, as BC_KERNEL / BC_MODE fix it on the device: no switch per term.
 #undef BC_KERNEL_OF
@@ -39,16 +39,8 @@ inline vec3r operator/(vec3r a, float s) { return {a.x / s, a.y / s, a.z / s}; }
 inline vec3r& operator+=(vec3r& a, vec3r b) { return a = a + b; }
 inline vec3r& operator-=(vec3r& a, vec3r b) { return a = a - b; }
 inline float dot(vec3r a, vec3r b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-inline vec3r make_vec3r(float x, float y, float z) { return {x, y, z}; }
 using NodeT = ::Node;
-using std::exp;
-using std::fabs;
-using std::floor;
-using std::pow;
-using std::sqrt;
-inline float fmax(float a, float b) { return b > a || a != a ? b : a; }
-inline float fmin(float a, float b) { return b < a || a != a ? b : a; }
-inline float clamp(float x, float lo, float hi) { return std::min(std::max(x, lo), hi); }
+#include "core/opencl_builtin_standins.inc"  // inside this namespace: copies of its own
 #include "field_kernels.h"
 #include "ray_math.h"
 #include "term_loop.h"

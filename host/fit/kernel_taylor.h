@@ -37,6 +37,7 @@ inline bool operator<(const Taylor2& a, const Taylor2& b) { return a.v < b.v; }
 inline bool operator<=(const Taylor2& a, const Taylor2& b) { return a.v <= b.v; }
 inline bool operator>(const Taylor2& a, const Taylor2& b) { return a.v > b.v; }
 inline bool operator>=(const Taylor2& a, const Taylor2& b) { return a.v >= b.v; }
+inline bool operator!=(const Taylor2& a, const Taylor2& b) { return a.v != b.v; }
 inline Taylor2 sqrt(const Taylor2& a)
 {
   double s = std::sqrt(a.v);
@@ -48,8 +49,12 @@ inline Taylor2 exp(const Taylor2& a)
   return {e, e * a.d, e * (a.dd + a.d * a.d)};
 }
 
+// The kernel source's built-ins as every host compilation has them, over real = Taylor2 (its
+// fmax's NaN test wants != above); sqrt and exp are Taylor2's own, which argument-dependent
+// lookup picks over std's (those take no Taylor2).
 namespace taylor_kernels {
 using real = Taylor2;
+#include "core/opencl_builtin_standins.inc"
 #include "field_kernels.h"
 }  // namespace taylor_kernels
 

@@ -212,7 +212,7 @@ ReferenceImage render_reference(const FrameSetup& fs, Precision precision, bool 
   std::vector<uint32_t> all = brute_force ? depth_order(p, fs.nodes64) : std::vector<uint32_t>{};
   TileBins host_bins;  // a frame prepared for device binning: the same lists, built here
   const TileBins& bins = fs.bins.offset.empty() && !brute_force ? (host_bins = bin_nodes(p, fs.nodes64)) : fs.bins;
-  const bool colored = !fs.node_colors.empty();
+  const float4* node_colors = fs.node_colors.empty() ? nullptr : fs.node_colors.data();
 
   auto t0 = Clock::now();
   parallel_rows(static_cast<size_t>(p.height), threads, [&](size_t row) {
@@ -226,27 +226,14 @@ ReferenceImage render_reference(const FrameSetup& fs, Precision precision, bool 
         count = bins.offset[tile + 1] - bins.offset[tile];
       }
       size_t k = static_cast<size_t>(j) * p.width + i;
-      PixelResult& px = ref.image.pixels[k];
-      auto fill = [&](const auto& r, const auto& color) {
-        px = pixel_result(r, color);  // cpu32:: or cpu64::, found by argument-dependent lookup
-        ref.depth[k] = r.t;
+      auto store = [&](const auto& px) {  // a cpu32:: or cpu64::ReferencePixel
+        ref.image.pixels[k] = px.pixel;
+        ref.depth[k] = px.depth;
       };
-      // The surface colour: the material's, or the nodes' blend at the hit (node_color.h).
-      if (precision == Precision::Double) {
-        cpu64::vec3r dir = cpu64::camera_ray(&p, i, j);
-        cpu64::RayResult r = cpu64::trace_ray(&p, fs.nodes64.data(), list, count, dir);
-        cpu64::vec3r base(p.base_color.x, p.base_color.y, p.base_color.z);
-        if (colored && is_hit_status(static_cast<uint32_t>(r.status)))
-          base = cpu64::node_color_at(&p, fs.nodes64.data(), fs.node_colors.data(), list, count, r.t * dir, base);
-        fill(r, cpu64::shade_surface(&p, r, dir, base));
-      } else {
-        cpu32::vec3r dir = cpu32::camera_ray(&p, i, j);
-        cpu32::RayResult r = cpu32::trace_ray(&p, fs.nodes.data(), list, count, dir);
-        cpu32::vec3r base(p.base_color.x, p.base_color.y, p.base_color.z);
-        if (colored && is_hit_status(static_cast<uint32_t>(r.status)))
-          base = cpu32::node_color_at(&p, fs.nodes.data(), fs.node_colors.data(), list, count, r.t * dir, base);
-        fill(r, cpu32::shade_surface(&p, r, dir, base));
-      }
+      if (precision == Precision::Double)
+        store(cpu64::reference_pixel(&p, fs.nodes64.data(), node_colors, list, count, i, j));
+      else
+        store(cpu32::reference_pixel(&p, fs.nodes.data(), node_colors, list, count, i, j));
     }
   });
   ref.image.stats = summarize(ref.image.pixels);

@@ -207,53 +207,56 @@ std::vector<Light> default_lights()
           {glm::normalize(glm::dvec3(0.6, -0.25, 0.5)), {0.25, 0.28, 0.35}}};
 }
 
-}  // namespace
+// A name table of shared_types.h, generated from its list: complete by construction.
+struct ListName {
+  int number;
+  const char* name;
+};
+#define BC_LIST_NAME(id, number, name) {number, name},
+constexpr ListName kKernelNames[] = {BC_KERNEL_LIST(BC_LIST_NAME)};
+constexpr ListName kModeNames[] = {BC_MODE_LIST(BC_LIST_NAME)};
+constexpr ListName kMethodNames[] = {BC_METHOD_LIST(BC_LIST_NAME)};
+#undef BC_LIST_NAME
 
-const char* kernel_name(int kernel)
+template <size_t N>
+const char* name_of(const ListName (&names)[N], int number)
 {
-  switch (kernel) {
-#define BC_KERNEL_NAME_CASE(id, number, name) \
-  case number: return name;
-    BC_KERNEL_LIST(BC_KERNEL_NAME_CASE)
-#undef BC_KERNEL_NAME_CASE
-  }
+  for (const ListName& n : names)
+    if (n.number == number) return n.name;
   return "?";
 }
 
-const char* mode_name(int mode) { return mode == BC_MODE_RATIO ? "ratio" : mode == BC_MODE_SPH ? "sph" : "sum"; }
-
-const char* method_name(int method)
+// The number of `name`, or a failure naming `what` and listing the names ("a, b or c").
+template <size_t N>
+int number_of(const ListName (&names)[N], const std::string& name, const std::string& where, const char* what)
 {
-  switch (method) {
-    case BC_METHOD_NEWTON: return "newton";
-    case BC_METHOD_INTERVAL: return "interval";
-    default: return "newton+interval";
+  std::string expected;
+  for (size_t i = 0; i < N; ++i) {
+    if (name == names[i].name) return names[i].number;
+    expected += (i == 0 ? "" : i + 1 == N ? " or " : ", ") + std::string(names[i].name);
   }
+  fail(where, ": unknown ", what, " '", name, "' (expected ", expected, ")");
 }
+
+}  // namespace
+
+const char* kernel_name(int kernel) { return name_of(kKernelNames, kernel); }
+const char* mode_name(int mode) { return name_of(kModeNames, mode); }
+const char* method_name(int method) { return name_of(kMethodNames, method); }
 
 int parse_kernel_name(const std::string& name, const std::string& where)
 {
-#define BC_KERNEL_NAME_MATCH(id, number, text) \
-  if (name == text) return number;
-  BC_KERNEL_LIST(BC_KERNEL_NAME_MATCH)
-#undef BC_KERNEL_NAME_MATCH
-  fail(where, ": unknown kernel '", name, "' (expected poly6, blob, wyvill, cubic or blinn)");
+  return number_of(kKernelNames, name, where, "kernel");
 }
 
 int parse_mode_name(const std::string& name, const std::string& where)
 {
-  if (name == "sum") return BC_MODE_SUM;
-  if (name == "ratio") return BC_MODE_RATIO;
-  if (name == "sph") return BC_MODE_SPH;
-  fail(where, ": unknown mode '", name, "' (expected sum, ratio or sph)");
+  return number_of(kModeNames, name, where, "mode");
 }
 
 int parse_method_name(const std::string& name, const std::string& where)
 {
-  if (name == "newton") return BC_METHOD_NEWTON;
-  if (name == "newton+interval") return BC_METHOD_NEWTON_INTERVAL;
-  if (name == "interval") return BC_METHOD_INTERVAL;
-  fail(where, ": unknown method '", name, "' (expected newton, newton+interval or interval)");
+  return number_of(kMethodNames, name, where, "method");
 }
 
 namespace {

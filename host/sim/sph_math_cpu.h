@@ -10,20 +10,14 @@
 namespace bc::sph32 {
 using real = float;
 using real4 = Real4<float>;
-using std::floor;
-using std::fmax;
-using std::sqrt;
-inline real clamp(real x, real lo, real hi) { return std::min(std::max(x, lo), hi); }
+#include "core/opencl_builtin_standins.inc"
 #include "sph_sim_kernels.h"
 }  // namespace bc::sph32
 
 namespace bc::sph64 {
 using real = double;
 using real4 = Real4<double>;
-using std::floor;
-using std::fmax;
-using std::sqrt;
-inline real clamp(real x, real lo, real hi) { return std::min(std::max(x, lo), hi); }
+#include "core/opencl_builtin_standins.inc"
 #include "sph_sim_kernels.h"
 }  // namespace bc::sph64
 
