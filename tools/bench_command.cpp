@@ -122,7 +122,7 @@ int bench_tradeoff(int argc, char** argv, int i)
   bool ambient_sweep = false;
   OptionTable t("bench tradeoff", kBenchUsage);
   t.text("--csv", csv).text("--plot", plot).text("--device", device)
-      .integer("--width", width, 1, 100000).integer("--height", height, 1, 100000).integer("--repeats", repeats, 1, 100000)
+      .integer("--width", width, 1, 100000).integer("--height", height, 1, 100000).integer("--repeats", repeats, 1, 999)
       .value("--dense", [&](const std::string& v) { dense.push_back(count_arg("--dense", v)); })
       .flag("--ambient-sweep", [&] { ambient_sweep = true; })
       .positional([&](const std::string& a) { scenes.push_back(a); });
@@ -148,7 +148,7 @@ int bench_tradeoff(int argc, char** argv, int i)
     loaded.push_back(s);
   }
   std::vector<TradeoffRow> rows = run_tradeoff(
-      runtime, loaded, ambient_sweep ? ambient_sweep_settings() : default_tradeoff_settings(), repeats, true);
+      session, loaded, ambient_sweep ? ambient_sweep_settings() : default_tradeoff_settings(), repeats, true);
   std::vector<ParetoPoint> points = pareto_points(rows);
   std::printf("bench tradeoff: Pareto front (time summed over %zu scenes):\n", loaded.size());
   const ParetoPoint* newton = nullptr;

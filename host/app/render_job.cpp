@@ -109,6 +109,7 @@ void apply_settings_patch(const SettingsPatch& p, Scene& s)
   if (p.method) s.render.method = *p.method;
   if (p.tile_size) s.render.tile_size = *p.tile_size;
   if (p.newton_tolerance) s.render.newton_tolerance = *p.newton_tolerance;
+  if (p.hit_tolerance) s.render.hit_tolerance = *p.hit_tolerance;
   if (p.max_newton_iterations) s.render.max_newton_iterations = *p.max_newton_iterations;
   if (p.interval_budget) s.render.interval_budget = *p.interval_budget;
   if (p.k_largest) s.render.k_largest = *p.k_largest;

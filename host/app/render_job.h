@@ -29,7 +29,7 @@ struct SettingsPatch {
   std::optional<double> threshold;
   std::optional<int> method;  // BC_METHOD_*
   std::optional<int> tile_size;
-  std::optional<double> newton_tolerance;
+  std::optional<double> newton_tolerance, hit_tolerance;
   std::optional<int> max_newton_iterations, interval_budget, k_largest, ambient_resolution;
   std::optional<std::string> color_by;
   std::optional<std::pair<double, double>> color_range;

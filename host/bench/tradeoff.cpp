@@ -12,7 +12,6 @@
 #include <sstream>
 
 #include "io/atomic_file.h"
-#include "render/frame_setup.h"
 #include "render/renderer.h"
 
 namespace bc {
@@ -85,30 +84,27 @@ void print_ambient_tradeoff(const std::vector<TradeoffRow>& rows)
   }
 }
 
-std::vector<TradeoffRow> run_tradeoff(ClRuntime& runtime, const std::vector<Scene>& scenes,
+std::vector<TradeoffRow> run_tradeoff(RenderSession& session, const std::vector<Scene>& scenes,
                                       const std::vector<TradeoffSetting>& settings, int repeats, bool verbose)
 {
   std::vector<TradeoffRow> rows;
-  DeviceRenderer renderer(runtime);
   for (const Scene& base : scenes) {
     if (verbose) std::printf("bench tradeoff: %s: the independent judge (double, every node, certified)...\n", base.source.c_str());
     ReferenceHits ref = independent_reference(base);
     for (const TradeoffSetting& st : settings) {
-      Scene s = base;
-      s.render.method = st.method;
-      s.render.newton_tolerance = st.newton_tolerance;
-      s.render.max_newton_iterations = st.max_iterations;
-      s.render.tile_size = st.tile;
-      s.render.hit_tolerance = st.hit_tolerance;
-      s.render.k_largest = st.k_largest;
-      s.render.ambient_resolution = st.ambient_resolution;
-      FrameSetup frame = prepare_frame(s);
-      RenderedImage best;
-      renderer.render(frame);  // warm-up: the first launch compiles the work-group code
-      for (int r = 0; r < repeats; ++r) {
-        RenderedImage img = renderer.render(frame);
-        if (r == 0 || img.stats.kernel_seconds < best.stats.kernel_seconds) best = std::move(img);
-      }
+      RenderRequest job;
+      job.source.scene = base;
+      job.patch.method = st.method;
+      job.patch.newton_tolerance = st.newton_tolerance;
+      job.patch.max_newton_iterations = st.max_iterations;
+      job.patch.tile_size = st.tile;
+      job.patch.hit_tolerance = st.hit_tolerance;
+      job.patch.k_largest = st.k_largest;
+      job.patch.ambient_resolution = st.ambient_resolution;
+      job.repeat = repeats + 1;  // the fastest; the first frame, which compiles the work-group code, is never it
+      RenderResult result = run_render_job(session, job, nullptr);
+      const Scene& s = result.scene;
+      const RenderedImage& best = result.image;
       TradeoffRow row;
       row.scene = base.source;
       row.setting = st;

@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "app/render_job.h"
 #include "judge/reference_compare.h"
-#include "cl/cl_runtime.h"
 #include "scene/scene.h"
 
 namespace bc {
@@ -48,8 +48,9 @@ std::vector<TradeoffSetting> ambient_sweep_settings();
 // Per scene: each ambient row's time and error against the exact newton+interval default.
 void print_ambient_tradeoff(const std::vector<TradeoffRow>& rows);
 
-// Times each setting (fastest of `repeats` frames) on each scene.
-std::vector<TradeoffRow> run_tradeoff(ClRuntime& runtime, const std::vector<Scene>& scenes,
+// Times each setting (fastest of `repeats` frames after a warm-up) on each scene: a render job
+// per setting on the session, with the setting as its patch.
+std::vector<TradeoffRow> run_tradeoff(RenderSession& session, const std::vector<Scene>& scenes,
                                       const std::vector<TradeoffSetting>& settings, int repeats, bool verbose);
 
 void write_tradeoff_csv(const std::string& path, const std::vector<TradeoffRow>& rows);
