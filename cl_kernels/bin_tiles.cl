@@ -20,7 +20,7 @@ __kernel void prepare_device_nodes(__constant RenderParams* params, __global con
   if (n >= count) return;
   float4 cr = world[n].centre_radius;
   float sh[4];
-  node_strength_hull(params, cr.w, world[n].strength_hull.x, sh);
+  node_strength_hull(params, cr.w, world[n].strength_hull.x, 0, sh); /* overlaps not counted on the device */
   Node o;
   o.centre_radius = (float4)(cr.x - camera_position.x, cr.y - camera_position.y, cr.z - camera_position.z, cr.w);
   o.strength_hull = (float4)(sh[0], sh[1], sh[2], sh[3]);

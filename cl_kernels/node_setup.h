@@ -18,11 +18,20 @@ BC_FN real solo_fraction(BC_CONSTANT const RenderParams* p, real strength, real 
   return sqrt(BC_REAL(0.5) * (lo + hi));
 }
 
-/* strength_hull = (s, hull, solo, 1/R^2) of a node of support radius R and strength s. */
-BC_FN void node_strength_hull(BC_CONSTANT const RenderParams* p, real radius, real strength, real* out)
+/* strength_hull = (s, hull, solo, 1/R^2) of a node of support radius R and strength s.
+ * overlap: in sum mode, how many positive nodes' supports meet this one's (itself included),
+ * or 0 when not counted. Where F >= T, the largest term s_j k_j of the n nodes reaching x is at
+ * least T / n, and all n supports meet node j's, so n <= overlap_j: x lies inside node j's
+ * solo radius for the level T / overlap_j. That is the hull; uncounted, the whole support. */
+BC_FN void node_strength_hull(BC_CONSTANT const RenderParams* p, real radius, real strength, real overlap, real* out)
 {
   real solo = radius * solo_fraction(p, strength, (real)p->threshold);
-  real hull = BC_MODE_OF(p) == BC_MODE_SUM ? (strength > 0 ? radius : 0) : solo;
+  real hull = solo;
+  if (BC_MODE_OF(p) == BC_MODE_SUM) {
+    if (!(strength > 0)) hull = 0;
+    else if (overlap >= 1) hull = radius * solo_fraction(p, strength, (real)p->threshold / overlap);
+    else hull = radius;
+  }
   out[0] = strength;
   out[1] = hull * BC_REAL(1.000001); /* rounding must not cut a surface that touches its hull */
   out[2] = solo;

@@ -232,8 +232,9 @@ namespace bc::test {
 namespace {
 
 // Nodes that already live on the device (DeviceNodes: world-space Node records) render the
-// same pixels as the same nodes handed over in host vectors. The world positions and the
-// camera are floats, so the host's double subtraction rounds to the device's float one.
+// same pixels as the same nodes handed over in host vectors with the same hulls (the device
+// does not count overlaps: NodeHulls::Support). The world positions and the camera are floats,
+// so the host's double subtraction rounds to the device's float one.
 TEST(DeviceNodes, SamePixelsAsHostNodes)
 {
   for (int mode : {BC_MODE_SUM, BC_MODE_RATIO}) {
@@ -249,7 +250,7 @@ TEST(DeviceNodes, SamePixelsAsHostNodes)
       scene.nodes.push_back({{w.centre_radius.x, w.centre_radius.y, w.centre_radius.z}, w.centre_radius.w,
                              w.strength_hull.x});
     }
-    FrameSetup host_frame = prepare_frame(scene, Binning::Host);
+    FrameSetup host_frame = prepare_frame(scene, Binning::Host, NodeHulls::Support);
 
     ClRuntime& rt = runtime();
     size_t total = 0;

@@ -148,5 +148,57 @@ TEST(EmptyScene, RendersTheBackground)
   EXPECT_GT(img.pixels[0].rgba.z, img.pixels[16 * 17].rgba.z);
 }
 
+// Sum-mode hulls (cl_kernels/node_setup.h): each node's solo sphere at the level T / overlap,
+// overlap = the positive nodes whose supports meet its own, itself included.
+TEST(SumModeHulls, LevelIsTheThresholdOverTheOverlapCount)
+{
+  Scene s = basic_scene(BC_KERNEL_POLY6, BC_MODE_SUM, 0.5);
+  s.nodes = {{{0, 0, 0}, 1.0, 1.0},      // meets the next: overlap 2
+             {{1.5, 0, 0}, 1.0, 1.0},    // meets the first: 2 (the subtractive one does not count)
+             {{10, 0, 0}, 1.0, 1.0},     // alone: 1
+             {{1.5, 0.5, 0}, 1.0, -0.5}};  // subtractive: hull 0
+  FrameSetup f = prepare_frame(s);
+  const RenderParams& p = f.params;
+  auto hull = [&](size_t i) { return f.nodes64[i].strength_hull.y / (1 + 1e-6); };
+  EXPECT_NEAR(hull(0), solo_radius_fraction(p, 1.0, 0.5 / 2), 1e-12);
+  EXPECT_NEAR(hull(1), solo_radius_fraction(p, 1.0, 0.5 / 2), 1e-12);
+  EXPECT_NEAR(hull(2), solo_radius_fraction(p, 1.0, 0.5), 1e-12);
+  EXPECT_EQ(hull(3), 0.0);
+  EXPECT_LT(hull(0), 0.99) << "tighter than the support";
+  for (size_t i = 0; i < 4; ++i)
+    EXPECT_NEAR(f.nodes[i].strength_hull.y, f.nodes64[i].strength_hull.y, 1e-6) << "float node " << i;
+
+  FrameSetup support = prepare_frame(s, Binning::Host, NodeHulls::Support);
+  for (size_t i = 0; i < 3; ++i) EXPECT_NEAR(support.nodes64[i].strength_hull.y, 1.0, 1e-5) << i;
+
+  // Ratio mode keeps the solo spheres (F <= the largest K there).
+  s.field.mode = BC_MODE_RATIO;
+  FrameSetup ratio = prepare_frame(s);
+  EXPECT_NEAR(ratio.nodes64[0].strength_hull.y / (1 + 1e-6), solo_radius_fraction(ratio.params, 1.0, 0.5), 1e-12);
+}
+
+// Where F >= T, some node's term is at least T / overlap: a crowd of nodes just below what
+// the old support hulls needed still renders every surface point (against the same scene
+// with support hulls), and fewer rays need the interval search.
+TEST(SumModeHulls, TighterHullsRenderTheSameSurfaceWithFewerFallbacks)
+{
+  Scene s = basic_scene(BC_KERNEL_POLY6, BC_MODE_SUM, 0.6, 97, 6.0);
+  for (int i = 0; i < 5; ++i) s.nodes.push_back({{0.55 * (i - 2), 0.2 * (i % 2), 0}, 1.0, 0.45});
+  ClRuntime& rt = runtime();
+  DeviceRenderer renderer(rt);
+  RenderedImage counted = renderer.render(prepare_frame(s));
+  RenderedImage support = renderer.render(prepare_frame(s, Binning::Host, NodeHulls::Support));
+  ASSERT_GT(counted.stats.hits, 300u);
+  EXPECT_EQ(counted.stats.hits, support.stats.hits);
+  EXPECT_EQ(counted.stats.unresolved, 0u);
+  size_t differ = 0;
+  for (size_t k = 0; k < counted.pixels.size(); ++k) {
+    const PixelResult &a = counted.pixels[k], &b = support.pixels[k];
+    if (is_hit(a) != is_hit(b) || (is_hit(a) && std::fabs(a.normal_depth.w - b.normal_depth.w) > 1e-4f * b.normal_depth.w)) ++differ;
+  }
+  EXPECT_EQ(differ, 0u);
+  EXPECT_LT(counted.stats.fell_back, support.stats.fell_back);
+}
+
 }  // namespace
 }  // namespace bc::test

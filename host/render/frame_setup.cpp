@@ -170,7 +170,46 @@ void check_renderable(const Scene& scene)
 
 }  // namespace
 
-FrameSetup prepare_frame(const Scene& scene, Binning binning)
+namespace {
+
+// Scenes up to this many nodes get their sum-mode overlap counts (node_setup.h): the count is
+// a sweep over the nodes sorted by x, and beyond this size (or once the sweep has looked at
+// kOverlapPairsPerNode pairs a node: a crowd, whose hulls would be about the supports anyway)
+// the hulls stay the supports.
+constexpr size_t kMaxOverlapCountNodes = 20000;
+constexpr size_t kOverlapPairsPerNode = 64;
+
+// Per node, how many positive nodes' supports meet its own (itself included); empty when not
+// counted (another mode, too many nodes, or too crowded to be worth it).
+std::vector<float> overlap_counts(const Scene& scene)
+{
+  const std::vector<SceneNode>& nodes = scene.nodes;
+  if (scene.field.mode != BC_MODE_SUM || nodes.empty() || nodes.size() > kMaxOverlapCountNodes) return {};
+  std::vector<uint32_t> order;
+  double largest = 0;
+  for (uint32_t i = 0; i < nodes.size(); ++i)
+    if (nodes[i].strength > 0) order.push_back(i), largest = std::max(largest, nodes[i].radius);
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return nodes[a].centre.x < nodes[b].centre.x; });
+  std::vector<float> count(nodes.size(), 0);
+  for (uint32_t i : order) count[i] = 1;
+  size_t budget = kOverlapPairsPerNode * nodes.size();
+  for (size_t a = 0; a < order.size(); ++a) {
+    const SceneNode& na = nodes[order[a]];
+    for (size_t b = a + 1; b < order.size(); ++b) {
+      const SceneNode& nb = nodes[order[b]];
+      if (nb.centre.x - na.centre.x >= na.radius + largest) break;
+      if (budget-- == 0) return {};
+      double reach = (na.radius + nb.radius) * (1 + 1e-6);  // the device's float radii must not meet where these do not
+      glm::dvec3 d = nb.centre - na.centre;
+      if (glm::dot(d, d) < reach * reach) ++count[order[a]], ++count[order[b]];
+    }
+  }
+  return count;
+}
+
+}  // namespace
+
+FrameSetup prepare_frame(const Scene& scene, Binning binning, NodeHulls hulls)
 {
   check_renderable(scene);
   FrameSetup fs;
@@ -194,21 +233,37 @@ FrameSetup prepare_frame(const Scene& scene, Binning binning)
   // Both bisect per node, on values particle sets share: the last node's answers are reused
   // (the fraction depends on the strength only, the float fields on the float radius and strength).
   double fraction_strength = std::numeric_limits<double>::quiet_NaN(), fraction = 0;
-  float hull_radius = std::numeric_limits<float>::quiet_NaN(), hull_strength = hull_radius, sh[4] = {};
-  for (const SceneNode& n : scene.nodes) {
+  double hull_fraction_strength = fraction_strength, hull_fraction_overlap = 0, hull_fraction = 1;
+  float hull_radius = std::numeric_limits<float>::quiet_NaN(), hull_strength = hull_radius, hull_overlap = 0, sh[4] = {};
+  const std::vector<float> overlap = hulls == NodeHulls::OverlapCounted ? overlap_counts(scene) : std::vector<float>();
+  for (size_t i = 0; i < scene.nodes.size(); ++i) {
+    const SceneNode& n = scene.nodes[i];
     glm::dvec3 c = n.centre - scene.camera.position;  // in double: the camera is the local origin
     if (!(n.strength == fraction_strength))
       fraction_strength = n.strength, fraction = solo_radius_fraction(p, n.strength, scene.field.threshold);
     double solo = n.radius * fraction;
-    double hull = scene.field.mode == BC_MODE_SUM ? (n.strength > 0 ? n.radius : 0) : solo;
+    const float node_overlap = overlap.empty() ? 0.0f : overlap[i];
+    double hull = solo;  // as node_strength_hull (node_setup.h), in double
+    if (scene.field.mode == BC_MODE_SUM) {
+      if (!(n.strength > 0)) {
+        hull = 0;
+      } else if (node_overlap >= 1) {
+        if (!(n.strength == hull_fraction_strength && node_overlap == hull_fraction_overlap))
+          hull_fraction_strength = n.strength, hull_fraction_overlap = node_overlap,
+          hull_fraction = solo_radius_fraction(p, n.strength, scene.field.threshold / node_overlap);
+        hull = n.radius * hull_fraction;
+      } else {
+        hull = n.radius;
+      }
+    }
     hull *= 1 + 1e-6;  // float rounding must not cut a surface that touches its hull
     fs.nodes64.push_back({{c.x, c.y, c.z, n.radius}, {n.strength, hull, solo, 1.0 / (n.radius * n.radius)}});
     // The float node's fields from the same code as the device's (node_setup.h): a frame
-    // whose nodes are on the device renders the same.
+    // whose nodes are on the device renders the same (with NodeHulls::Support).
     Node f{f4(c, n.radius), {}};
-    if (!(f.centre_radius.w == hull_radius && static_cast<float>(n.strength) == hull_strength)) {
-      hull_radius = f.centre_radius.w, hull_strength = static_cast<float>(n.strength);
-      cpu32::node_strength_hull(&p, hull_radius, hull_strength, sh);
+    if (!(f.centre_radius.w == hull_radius && static_cast<float>(n.strength) == hull_strength && node_overlap == hull_overlap)) {
+      hull_radius = f.centre_radius.w, hull_strength = static_cast<float>(n.strength), hull_overlap = node_overlap;
+      cpu32::node_strength_hull(&p, hull_radius, hull_strength, hull_overlap, sh);
     }
     f.strength_hull = {sh[0], sh[1], sh[2], sh[3]};
     fs.nodes.push_back(f);

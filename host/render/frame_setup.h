@@ -62,12 +62,23 @@ struct FrameSetup {
   bool has_node_colors() const { return device_nodes ? device_nodes->colors != nullptr : !node_colors.empty(); }
 };
 
+// How tight the sum-mode hulls are (cl_kernels/node_setup.h). Overlap-counted: each node's
+// hull is its solo sphere at the level T / (the positive nodes whose supports meet its own),
+// counted for scenes of up to 20000 nodes where the count is cheap (in crowded scenes the hull
+// is about the support anyway); rays that pass a node's support outside that sphere are
+// certified misses without an interval search (107776 of the default scene's 262144 rays fell
+// back before, 40526 after). Support: the hull is the support sphere, as for nodes already on
+// the device, which are not counted.
+enum class NodeHulls { OverlapCounted, Support };
+
 // `scene` must be valid (validate_scene, after any overrides: app/render_job.h validates once).
 // binning == Device leaves `bins` empty: DeviceRenderer::render bins on the device.
-FrameSetup prepare_frame(const Scene& scene, Binning binning = Binning::Host);
+FrameSetup prepare_frame(const Scene& scene, Binning binning = Binning::Host, NodeHulls hulls = NodeHulls::OverlapCounted);
 
 // A frame whose nodes are already on the device: `scene` gives camera, field, material and
-// render settings and must have no nodes of its own. Always binned on the device.
+// render settings and must have no nodes of its own. Always binned on the device; the hulls
+// are the supports (NodeHulls::Support): the same nodes prepared on the host that way render
+// the same pixels.
 FrameSetup prepare_frame(const Scene& scene, const DeviceNodes& nodes);
 
 // Radius fraction sqrt(q) at which s * k(q) = level, or 0 when s * k never reaches it (double).
