@@ -94,6 +94,8 @@ add_library(blobcast_core_objects OBJECT
   host/io/particles/bgeo.cpp
   host/io/particles/ply.cpp
   host/io/particles/csv_xyz.cpp
+  host/io/particles/vtk_xml.cpp
+  host/io/particles/npy.cpp
   host/scene/camera_framing.cpp
   host/scene/camera_matrices.cpp
   # The judges of correctness (render --reference; the tests, bench tradeoff): the independent

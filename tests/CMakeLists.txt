@@ -15,6 +15,7 @@ add_executable(blobcast_tests
   far_camera_test.cpp
   sph_volumes_test.cpp
   particle_reader_test.cpp
+  particle_formats_xml_npy_test.cpp
   bench_scale_test.cpp
   bench_throughput_test.cpp
   masked_profile_test.cpp

@@ -19,6 +19,7 @@
 #include "cli_runner.h"
 #include "io/particle_reader.h"
 #include "io/ply_file.h"
+#include "particle_test_files.h"
 #include "scene/camera_framing.h"
 #include "test_support.h"
 
@@ -27,63 +28,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// ---- building files in memory ------------------------------------------------------------
-
-template <typename T>
-void put(std::string& s, T v, bool big_endian)
-{
-  unsigned char b[sizeof(T)];
-  std::memcpy(b, &v, sizeof(T));
-  if (big_endian != (std::endian::native == std::endian::big)) std::reverse(b, b + sizeof(T));
-  s.append(reinterpret_cast<const char*>(b), sizeof(T));
-}
-template <typename T> void be(std::string& s, T v) { put<T>(s, v, true); }
-template <typename T> void le(std::string& s, T v) { put<T>(s, v, false); }
-
-std::string gzip(const std::string& data)
-{
-  z_stream zs{};
-  EXPECT_EQ(deflateInit2(&zs, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY), Z_OK);
-  std::string out(deflateBound(&zs, data.size()) + 64, '\0');
-  zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data()));
-  zs.avail_in = static_cast<uInt>(data.size());
-  zs.next_out = reinterpret_cast<Bytef*>(out.data());
-  zs.avail_out = static_cast<uInt>(out.size());
-  EXPECT_EQ(deflate(&zs, Z_FINISH), Z_STREAM_END);
-  out.resize(zs.total_out);
-  deflateEnd(&zs);
-  return out;
-}
-
-// Known particles, all exactly representable in float.
-const std::vector<glm::dvec3> kPos = {{0.5, -1.25, 2}, {1e-3f, 3.5, -7}, {-2.75, 0, 0.125}, {100.5, -0.0625, 9}};
-const std::vector<double> kRad = {0.5, 0.25, 1.5, 2};
-const std::vector<double> kStr = {1, -0.5, 2.25, 0.75};
-const std::vector<glm::dvec3> kVel = {{1, 2, 3}, {-1, 0.5, 0}, {0, 0, -9.75}, {4, -4, 0.25}};
-
-std::string num(double v)
-{
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
-
-void expect_known(const ParticleSet& p, bool radius, bool strength, bool velocity)
-{
-  ASSERT_EQ(p.positions.size(), kPos.size()) << p.source;
-  for (size_t i = 0; i < kPos.size(); ++i) {
-    EXPECT_DOUBLE_EQ(p.positions[i].x, kPos[i].x) << p.source << " particle " << i;
-    EXPECT_DOUBLE_EQ(p.positions[i].y, kPos[i].y) << p.source << " particle " << i;
-    EXPECT_DOUBLE_EQ(p.positions[i].z, kPos[i].z) << p.source << " particle " << i;
-  }
-  ASSERT_EQ(p.radius.size(), radius ? kPos.size() : 0u) << p.source;
-  ASSERT_EQ(p.strength.size(), strength ? kPos.size() : 0u) << p.source;
-  ASSERT_EQ(p.velocity.size(), velocity ? kPos.size() : 0u) << p.source;
-  for (size_t i = 0; i < p.radius.size(); ++i) EXPECT_DOUBLE_EQ(p.radius[i], kRad[i]) << p.source << " radius " << i;
-  for (size_t i = 0; i < p.strength.size(); ++i) EXPECT_DOUBLE_EQ(p.strength[i], kStr[i]) << p.source << " strength " << i;
-  for (size_t i = 0; i < p.velocity.size(); ++i) EXPECT_EQ(p.velocity[i], kVel[i]) << p.source << " velocity " << i;
-}
+// ---- the files of each format -------------------------------------------------------------
 
 // VTK ASCII, UNSTRUCTURED_GRID, float points; radius as SCALARS, strength and velocity in a
 // FIELD; an id array and CELL_DATA (with an array named radius) that must be skipped.
@@ -230,26 +175,6 @@ std::string csv()
   return s;
 }
 
-// A fresh folder for the running test (tests run in parallel processes).
-fs::path test_dir()
-{
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  std::string name = std::string(info->test_suite_name()) + "_" + info->name();
-  for (char& c : name)
-    if (c == '/') c = '_';
-  fs::path d = fs::path(BLOBCAST_TEST_OUTPUT_DIR) / "particles" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string write(const fs::path& dir, const std::string& name, const std::string& bytes)
-{
-  fs::path p = dir / name;
-  std::ofstream(p, std::ios::binary) << bytes;
-  return p.string();
-}
-
 // ---- round trips -------------------------------------------------------------------------
 
 TEST(ParticleReader, VtkAsciiRoundTrip)
@@ -298,38 +223,6 @@ TEST(ParticleReader, CsvRoundTrip)
 
 // Every binary value type, in every byte order the format allows, reads back exactly: random
 // bit patterns (floats: finite ones, subnormals and -0 among them), a few thousand values.
-template <typename T>
-std::vector<T> random_values(size_t n, uint64_t seed)
-{
-  std::mt19937_64 rng(seed);
-  std::vector<T> v;
-  while (v.size() < n) {
-    uint64_t bits = rng();
-    if constexpr (std::is_floating_point_v<T>) {
-      using U = std::conditional_t<sizeof(T) == 4, uint32_t, uint64_t>;
-      T x = std::bit_cast<T>(static_cast<U>(v.size() % 7 == 0 ? bits & 0x800fffff : bits));  // some subnormals
-      if (std::isfinite(x)) v.push_back(x);
-    } else {
-      v.push_back(static_cast<T>(bits));
-    }
-  }
-  v[0] = std::numeric_limits<T>::lowest();
-  v[1] = std::numeric_limits<T>::max();
-  return v;
-}
-
-template <typename T>
-void expect_exact(const ParticleSet& p, const std::vector<T>& v, const std::string& what)
-{
-  ASSERT_EQ(p.positions.size(), v.size() / 3) << what;
-  for (size_t i = 0; i < p.positions.size(); ++i)
-    for (int k = 0; k < 3; ++k) {
-      double want = static_cast<double>(v[3 * i + k]);
-      ASSERT_EQ(std::memcmp(&p.positions[i][k], &want, sizeof want), 0)
-          << what << ": particle " << i << "[" << k << "] = " << p.positions[i][k] << ", wrote " << want;
-    }
-}
-
 template <typename T>
 void round_trip_type(const fs::path& d, const char* vtk_name, const char* ply_name)
 {
@@ -412,13 +305,6 @@ TEST(ParticleReader, PlyFileGivesElementsAndFaceLists)
 }
 
 // ---- malformed inputs --------------------------------------------------------------------
-
-struct BadFile {
-  const char* name;
-  std::string file;   // its name decides the format
-  std::string bytes;
-  std::vector<std::string> expected;  // substrings of the message
-};
 
 const std::string kVtkHead = "# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\n";
 const std::string kVtkBinHead = "# vtk DataFile Version 3.0\nt\nBINARY\nDATASET POLYDATA\nPOINTS 4 float\n";
@@ -513,20 +399,7 @@ TEST(ParticleReader, MalformedFilesNameFilePlaceAndCause)
       BadFile{"CsvNegativeRadius", "radius.csv", "x,y,z,radius\n1,2,3,-0.5\n", {"line 2", "radius -0.5"}},
       BadFile{"CsvBinaryGarbage", "garbage.csv", std::string("\x00\x01\x02\xff\xfe,\x03\n\x04", 9), {"line 1", "no 'x' column"}}};
   EXPECT_GE(bad_files.size(), 15u);
-  fs::path d = test_dir();
-  for (const BadFile& b : bad_files) {
-    SCOPED_TRACE(b.name);
-    std::string path = write(d, b.file, b.bytes);
-    std::string msg;
-    try {
-      read_particles(path);
-      ADD_FAILURE() << b.name << ": read without error: " << path;
-    } catch (const Error& e) {
-      msg = e.what();
-    }
-    EXPECT_NE(msg.find(path + ": "), std::string::npos) << msg;
-    for (const std::string& s : b.expected) EXPECT_NE(msg.find(s), std::string::npos) << "'" << s << "' not in: " << msg;
-  }
+  expect_errors(bad_files, test_dir());
 }
 
 TEST(ParticleReader, MissingFileAndFolder)
@@ -574,32 +447,7 @@ TEST(ParticleReader, DamagedFilesNeverCrash)
       {"a.vtk", vtk_ascii()}, {"b.vtk", vtk_binary()}, {"c.vtk", vtk_binary_v5()}, {"d.bgeo", gzip(bgeo(true))},
       {"e.bgeo", bgeo(true)}, {"f.ply", ply_ascii()},  {"g.ply", ply_binary(false)}, {"h.ply", ply_binary(true)},
       {"i.xyz", xyz()},       {"j.csv", csv()}};
-  std::mt19937 rng(12345);
-  size_t errors = 0, reads = 0;
-  auto attempt = [&](const std::string& bytes, const std::string& name) {
-    try {
-      ParticleSet p = parse_particles(bytes, name);
-      ++reads;
-      EXPECT_LE(p.positions.size(), 1000u) << name;
-    } catch (const Error&) {
-      ++errors;
-    } catch (const std::exception& e) {
-      ADD_FAILURE() << name << ": not a bc::Error: " << e.what();
-    }
-  };
-  for (const auto& [name, bytes] : files) {
-    for (size_t n = 0; n < bytes.size(); ++n) attempt(bytes.substr(0, n), name);
-    for (int k = 0; k < 300; ++k) {
-      std::string b = bytes;
-      int flips = 1 + static_cast<int>(rng() % 4);
-      for (int f = 0; f < flips; ++f) {
-        size_t at = rng() % b.size();
-        uint32_t r = rng();
-        b[at] = static_cast<char>(r % 3 == 0 ? (r >> 8) & 0xff : r % 3 == 1 ? 0xff : '9');
-      }
-      attempt(b, name);
-    }
-  }
+  auto [errors, reads] = damage(files);
   EXPECT_GT(errors, 1000u);
   EXPECT_GT(reads, 10u);  // damage in ignored bytes still reads
 }

@@ -19,8 +19,9 @@ namespace {
 
 const char* kViewUsage =
     "usage: blobcast view SCENE.json | PARTICLES | --sim tank|blend [options]   a window (docs/viewer.md)\n"
-    "  SCENE.json              a scene file; any other extension (.vtk .bgeo .ply .xyz .csv) is read as\n"
-    "                          particles, as render --particles (with --radius R, --strength S)\n"
+    "  SCENE.json              a scene file; any other extension (.vtk .vtu .vtp .bgeo .ply .xyz .csv\n"
+    "                          .npy) is read as particles, as render --particles (with --radius R,\n"
+    "                          --strength S)\n"
     "  --width N, --height N   window size (default: the scene camera's width and height)\n"
     "  --method M              the dial's starting method: newton | newton+interval | interval\n"
     "  --newton-tolerance X    the dial's starting Newton tolerance\n"

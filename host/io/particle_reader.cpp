@@ -15,7 +15,7 @@ namespace fs = std::filesystem;
 // Files above this are refused before they are read (50M particles in ASCII fit well below).
 constexpr uint64_t kMaxFileBytes = 8ull << 30;
 
-enum class Kind { Vtk, Bgeo, Ply, Xyz, Csv };
+enum class Kind { Vtk, VtkXml, Bgeo, Ply, Xyz, Csv, Npy };
 
 Kind format_of(const std::string& path)
 {
@@ -29,9 +29,11 @@ Kind format_of(const std::string& path)
   if (ends(".ply")) return Kind::Ply;
   if (ends(".xyz")) return Kind::Xyz;
   if (ends(".csv")) return Kind::Csv;
+  if (ends(".vtu") || ends(".vtp")) return Kind::VtkXml;
+  if (ends(".npy")) return Kind::Npy;
   std::string ext = fs::path(path).extension().string();
   fail(path, ": unknown particle format ", ext.empty() ? std::string("(no extension)") : particles::printable(ext),
-       " (expected .vtk, .bgeo, .ply, .xyz or .csv)");
+       " (expected .vtk, .vtu, .vtp, .bgeo, .ply, .xyz, .csv or .npy)");
 }
 
 }  // namespace
@@ -48,6 +50,8 @@ ParticleSet parse_particles(const std::string& data, const std::string& path)
     case Kind::Ply: particles::read_ply(data, path, out); break;
     case Kind::Xyz: particles::read_xyz(data, path, out); break;
     case Kind::Csv: particles::read_csv(data, path, out); break;
+    case Kind::VtkXml: particles::read_vtk_xml(data, path, out); break;
+    case Kind::Npy: particles::read_npy(data, path, out); break;
   }
   return out;
 }

@@ -31,6 +31,8 @@ add_library(blobcast_parsers_fuzz STATIC
   ${CMAKE_SOURCE_DIR}/host/io/particles/bgeo.cpp
   ${CMAKE_SOURCE_DIR}/host/io/particles/ply.cpp
   ${CMAKE_SOURCE_DIR}/host/io/particles/csv_xyz.cpp
+  ${CMAKE_SOURCE_DIR}/host/io/particles/vtk_xml.cpp
+  ${CMAKE_SOURCE_DIR}/host/io/particles/npy.cpp
   ${CMAKE_SOURCE_DIR}/host/io/ply_file.cpp
   ${CMAKE_SOURCE_DIR}/host/io/mesh_reader.cpp
   ${CMAKE_SOURCE_DIR}/host/fit/triangle_mesh.cpp)

@@ -21,6 +21,8 @@ void read_bgeo(const std::string& data, const std::string& source, ParticleSet& 
 void read_ply(const std::string& data, const std::string& source, ParticleSet& out);
 void read_xyz(const std::string& data, const std::string& source, ParticleSet& out);
 void read_csv(const std::string& data, const std::string& source, ParticleSet& out);
+void read_vtk_xml(const std::string& data, const std::string& source, ParticleSet& out);
+void read_npy(const std::string& data, const std::string& source, ParticleSet& out);
 
 // ---- text helpers ----------------------------------------------------------------------
 

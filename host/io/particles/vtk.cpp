@@ -1,18 +1,15 @@
 // VTK legacy particle files: ASCII or BINARY (big-endian), DATASET UNSTRUCTURED_GRID or POLYDATA.
 #include <algorithm>
-#include <array>
 #include <cstdint>
 #include <cstring>
 #include <string_view>
 
 #include "core/error.h"
-#include "io/byte_order.h"
 #include "io/particles/particle_formats.h"
+#include "io/particles/vtk_types.h"
 
 namespace bc::particles {
 namespace {
-
-enum class VType { Bit, I8, U8, I16, U16, I32, U32, I64, U64, F32, F64, None };
 
 VType vtk_type(std::string_view name)
 {
@@ -29,55 +26,6 @@ VType vtk_type(std::string_view name)
   if (n == "float" || n == "vtktypefloat32") return VType::F32;
   if (n == "double" || n == "vtktypefloat64") return VType::F64;
   return VType::None;
-}
-
-int vtk_size(VType t)
-{
-  switch (t) {
-    case VType::I8:
-    case VType::U8: return 1;
-    case VType::I16:
-    case VType::U16: return 2;
-    case VType::I32:
-    case VType::U32:
-    case VType::F32: return 4;
-    case VType::I64:
-    case VType::U64:
-    case VType::F64: return 8;
-    case VType::Bit:
-    case VType::None: return 0;
-  }
-  return 0;
-}
-
-// Calls sink(i, tuple, offset) for the n big-endian K-tuples of type t from data + offset:
-// one loop per type, so that a large binary array decodes without a type switch per value.
-template <int K, typename Sink>
-void for_each_vtk_tuple(VType t, const char* data, size_t offset, uint64_t n, Sink&& sink)
-{
-  auto decode = [&](auto type) {
-    using T = decltype(type);
-    const char* p = data + offset;
-    std::array<double, K> v;
-    for (uint64_t i = 0; i < n; ++i, p += K * sizeof(T)) {
-      for (int k = 0; k < K; ++k) v[k] = static_cast<double>(load_bytes<T>(p + k * sizeof(T), true));
-      sink(i, v, offset + i * K * sizeof(T));
-    }
-  };
-  switch (t) {
-    case VType::I8: return decode(int8_t{});
-    case VType::U8: return decode(uint8_t{});
-    case VType::I16: return decode(int16_t{});
-    case VType::U16: return decode(uint16_t{});
-    case VType::I32: return decode(int32_t{});
-    case VType::U32: return decode(uint32_t{});
-    case VType::I64: return decode(int64_t{});
-    case VType::U64: return decode(uint64_t{});
-    case VType::F32: return decode(float{});
-    case VType::F64: return decode(double{});
-    case VType::Bit:
-    case VType::None: return;
-  }
 }
 
 class VtkReader {
@@ -187,7 +135,7 @@ class VtkReader {
         pos_ += (K * n + 7) / 8;
         return;
       }
-      for_each_vtk_tuple<K>(t, d_.data(), pos_, n, sink);
+      for_each_vtk_tuple<K>(t, true, d_.data(), pos_, n, sink);
       pos_ += K * n * vtk_size(t);
       return;
     }
