@@ -15,7 +15,7 @@ cd "$(dirname "$0")/.."
 BUILD_FUZZ=${BUILD_FUZZ:-build-fuzz}
 BUILD=${BUILD:-build}
 SECONDS_PER_TARGET=${FUZZ_SECONDS:-120}
-TARGETS=${FUZZ_TARGETS:-"scene particles_vtk particles_bgeo particles_ply particles_xyz particles_csv mesh_obj mesh_ply"}
+TARGETS=${FUZZ_TARGETS:-"scene particles_vtk particles_bgeo particles_ply particles_xyz particles_csv particles_vtu particles_npy mesh_obj mesh_ply"}
 MALLOC_LIMIT_MB=${FUZZ_MALLOC_LIMIT_MB:-512}
 
 if [ ! -f "$BUILD_FUZZ/CMakeCache.txt" ]; then
@@ -31,6 +31,8 @@ extensions() {
     particles_ply | mesh_ply) echo ply ;;
     particles_xyz) echo xyz ;;
     particles_csv) echo csv ;;
+    particles_vtu) echo "vtu vtp" ;;
+    particles_npy) echo npy ;;
     mesh_obj) echo obj ;;
   esac
 }

@@ -154,6 +154,55 @@ std::string ply_file(const GeneratedParticles& p)
   return s;
 }
 
+// VTK XML UnstructuredGrid as ParaView saves it uncompressed: appended raw, little-endian,
+// UInt64 headers; radius and velocity as point data, then the points.
+std::string vtu_file(const GeneratedParticles& p)
+{
+  const size_t n = p.radius.size();
+  uint64_t offset = 0;
+  auto array = [&](const char* name, int components, size_t values) {
+    std::string tag = std::string("        <DataArray type=\"Float32\" Name=\"") + name + "\" NumberOfComponents=\"" +
+                      std::to_string(components) + "\" format=\"appended\" offset=\"" + std::to_string(offset) + "\"/>\n";
+    offset += 8 + 4 * values;
+    return tag;
+  };
+  std::string s = "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
+                  "header_type=\"UInt64\">\n  <UnstructuredGrid>\n    <Piece NumberOfPoints=\"" + std::to_string(n) +
+                  "\" NumberOfCells=\"0\">\n      <PointData>\n";
+  s += array("radius", 1, n);  // one statement each: the offsets follow in this order
+  s += array("velocity", 3, 3 * n);
+  s += "      </PointData>\n      <Points>\n";
+  s += array("Points", 3, 3 * n);
+  s += "      </Points>\n    </Piece>\n  </UnstructuredGrid>\n  <AppendedData encoding=\"raw\">\n   _";
+  s.reserve(s.size() + offset + 40);
+  for (const std::vector<float>* v : {&p.radius, &p.velocity, &p.xyz}) {
+    uint64_t bytes = 4 * v->size();
+    for (int k = 0; k < 8; ++k) s += static_cast<char>(bytes >> (8 * k));  // the UInt64 header, little-endian
+    put_floats(s, *v, false);
+  }
+  return s + "\n  </AppendedData>\n</VTKFile>\n";
+}
+
+// NumPy .npy, float32, shape (N, 4): x y z radius.
+std::string npy_file(const GeneratedParticles& p)
+{
+  const size_t n = p.radius.size();
+  std::string dict = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + std::to_string(n) + ", 4), }";
+  while ((10 + dict.size() + 1) % 64) dict += ' ';
+  dict += '\n';
+  std::string s = "\x93NUMPY\x01";
+  s += '\0';
+  s += static_cast<char>(dict.size() & 0xff);
+  s += static_cast<char>(dict.size() >> 8);
+  s += dict;
+  s.reserve(s.size() + 16 * n);
+  for (size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) put_float(s, p.xyz[3 * i + k], false);
+    put_float(s, p.radius[i], false);
+  }
+  return s;
+}
+
 std::string xyz_file(const GeneratedParticles& p)
 {
   std::string s;
@@ -285,6 +334,8 @@ std::vector<InputBenchRow> run_input_bench(const InputBenchOptions& opt, bool lo
     add("particles.bgeo", "BGEO V5, uncompressed, x y z w + pscale + v", bgeo_file, true);
     add("particles.ply", "PLY binary_little_endian, float32 x y z vx vy vz radius", ply_file, true);
     add("particles.xyz", "XYZ, raw float32 x y z", xyz_file, false);
+    add("particles.vtu", "VTK XML .vtu, appended raw, float32 points + radius + velocity", vtu_file, true);
+    add("particles.npy", "NumPy .npy, float32 (N, 4) x y z radius", npy_file, false);
     for (const auto& [f, attributes] : files) {
       InputBenchRow row{f.label, f.items, fs::file_size(f.path)};
       const std::string& path = f.path;

@@ -45,7 +45,8 @@ target_link_libraries(blobcast_parsers_fuzz PUBLIC nlohmann_json::nlohmann_json 
 set(CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
 set(REGRESSIONS ${CMAKE_CURRENT_SOURCE_DIR}/regressions)
 set(WORK ${CMAKE_BINARY_DIR}/fuzz)
-set(FUZZ_TARGETS scene particles_vtk particles_bgeo particles_ply particles_xyz particles_csv mesh_obj mesh_ply)
+set(FUZZ_TARGETS scene particles_vtk particles_bgeo particles_ply particles_xyz particles_csv particles_vtu particles_npy
+                 mesh_obj mesh_ply)
 # One entry object for all targets: the executable's name picks the target.
 add_library(blobcast_fuzz_main OBJECT fuzz_main.cpp)
 target_link_libraries(blobcast_fuzz_main PUBLIC blobcast_parsers_fuzz)

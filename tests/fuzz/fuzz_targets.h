@@ -31,6 +31,7 @@ inline const std::vector<Target>& targets()
       {"scene", "fuzz_scene.json"},          {"particles_vtk", "fuzz_particles.vtk"},
       {"particles_bgeo", "fuzz_particles.bgeo"}, {"particles_ply", "fuzz_particles.ply"},
       {"particles_xyz", "fuzz_particles.xyz"}, {"particles_csv", "fuzz_particles.csv"},
+      {"particles_vtu", "fuzz_particles.vtu"}, {"particles_npy", "fuzz_particles.npy"},
       {"mesh_obj", "fuzz_mesh.obj"},         {"mesh_ply", "fuzz_mesh.ply"}};
   return all;
 }

@@ -3,9 +3,11 @@
 parser, hand-written here (no copies of external data). Run again after changing it:
     python3 tests/fuzz/make_seeds.py
 `make fuzz` adds data/*.json and the files the test suite writes (scripts/fuzz.sh)."""
+import base64
 import gzip
 import os
 import struct
+import zlib
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "corpus")
 
@@ -131,6 +133,91 @@ for i, p in enumerate(POS):
     csv += ",".join([str(i), num(p[2]), num(p[0]), num(p[1]), num(RAD[i]), num(STR[i])] + [num(c) for c in VEL[i]]) + "\r\n"
 put("particles_csv", "columns.csv", csv)
 put("particles_csv", "plain.csv", "x,y,z\n1,2,3\n\n4,5,6\n+7,-8e-1,9.5\n")
+
+# ParaView's CSV export (quoted names, NAME:k components), and ';' with a decimal comma.
+pv = '"Points:0","Points:1","Points:2","radius","velocity:0","velocity:1","velocity:2","Point ID"\n'
+for i, p in enumerate(POS):
+    pv += ",".join([num(c) for c in p] + [num(RAD[i])] + [num(c) for c in VEL[i]] + [str(i)]) + "\n"
+put("particles_csv", "paraview.csv", pv)
+sc = "\ufeffx;y;z;pscale;strength\n".encode("utf-8").decode("latin-1")
+for i, p in enumerate(POS):
+    sc += ";".join(num(c).replace(".", ",") for c in list(p) + [RAD[i], STR[i]]) + "\n"
+put("particles_csv", "semicolon.csv", sc.encode("latin-1"))
+put("particles_csv", "tab.csv", "Points_0\tPoints_1\tPoints_2\n1\t2\t3\n4\t5\t6\n")
+
+
+# ---- VTK XML (.vtu / .vtp) --------------------------------------------------------------------
+def vtk_xml(fmt, dataset="UnstructuredGrid", big=False, header64=False, zlib_blocks=0, appended="raw", pieces=1):
+    """fmt: ascii | binary | appended; zlib_blocks: block size (0: uncompressed)."""
+    e = ">" if big else "<"
+    hfmt = e + ("Q" if header64 else "I")
+    appended_bytes = [b""]
+
+    def payload(data, b64):
+        if zlib_blocks:
+            blocks = [zlib.compress(data[k:k + zlib_blocks]) for k in range(0, len(data), zlib_blocks)]
+            head = struct.pack(hfmt, len(blocks)) + struct.pack(hfmt, zlib_blocks) + struct.pack(hfmt, len(data) % zlib_blocks)
+            head += b"".join(struct.pack(hfmt, len(z)) for z in blocks)
+            body = b"".join(blocks)
+        else:
+            head, body = struct.pack(hfmt, len(data)), data
+        return base64.b64encode(head) + base64.b64encode(body) if b64 else head + body
+
+    def array(name, typ, comps, values):
+        code = {"Float32": "f", "Float64": "d", "Int32": "i"}[typ]
+        tag = '<DataArray type="%s" Name="%s" NumberOfComponents="%d" format="%s"' % (typ, name, comps, fmt)
+        if fmt == "appended":
+            tag += ' offset="%d"/>\n' % len(appended_bytes[0])
+            appended_bytes[0] += payload(struct.pack(e + "%d%s" % (len(values), code), *values), appended == "base64")
+            return tag
+        if fmt == "ascii":
+            return tag + ">" + " ".join(num(v) for v in values) + "</DataArray>\n"
+        return tag + ">\n" + payload(struct.pack(e + "%d%s" % (len(values), code), *values), True).decode() + "\n</DataArray>\n"
+
+    s = '<?xml version="1.0"?>\n<!-- seed -->\n<VTKFile type="%s" version="1.0" byte_order="%s" header_type="%s"%s>\n<%s>\n' % (
+        dataset, "BigEndian" if big else "LittleEndian", "UInt64" if header64 else "UInt32",
+        ' compressor="vtkZLibDataCompressor"' if zlib_blocks else "", dataset)
+    for k in range(pieces):
+        lo, hi = len(POS) * k // pieces, len(POS) * (k + 1) // pieces
+        s += '<Piece NumberOfPoints="%d">\n<PointData>\n' % (hi - lo)
+        s += array("id", "Int32", 1, list(range(lo, hi)))
+        s += array("radius", "Float32", 1, RAD[lo:hi]) + array("strength", "Float64", 1, STR[lo:hi])
+        s += array("velocity", "Float32", 3, [c for v in VEL[lo:hi] for c in v])
+        s += "</PointData>\n<Points>\n" + array("Points", "Float32", 3, [c for p in POS[lo:hi] for c in p]) + "</Points>\n</Piece>\n"
+    s += "</%s>\n" % dataset
+    out = s.encode()
+    if fmt == "appended":
+        out += ('<AppendedData encoding="%s">\n _' % appended).encode() + appended_bytes[0] + b"\n</AppendedData>\n"
+    return out + b"</VTKFile>\n"
+
+
+put("particles_vtu", "ascii.vtu", vtk_xml("ascii"))
+put("particles_vtu", "ascii_polydata_pieces.vtu", vtk_xml("ascii", "PolyData", pieces=2))
+put("particles_vtu", "binary.vtu", vtk_xml("binary"))
+put("particles_vtu", "binary_be64.vtu", vtk_xml("binary", big=True, header64=True))
+put("particles_vtu", "binary_zlib.vtu", vtk_xml("binary", zlib_blocks=16))
+put("particles_vtu", "appended_raw.vtu", vtk_xml("appended", "PolyData"))
+put("particles_vtu", "appended_raw_zlib64.vtu", vtk_xml("appended", header64=True, zlib_blocks=20, pieces=2))
+put("particles_vtu", "appended_base64_be.vtu", vtk_xml("appended", big=True, appended="base64"))
+put("particles_vtu", "appended_base64_zlib.vtu", vtk_xml("appended", zlib_blocks=32, appended="base64"))
+
+
+# ---- NumPy .npy ----------------------------------------------------------------------------
+def npy(descr, radius, fortran=False, version=1):
+    rows = [list(p) + ([RAD[i]] if radius else []) for i, p in enumerate(POS)]
+    cols = len(rows[0])
+    head = "{'descr': '%s', 'fortran_order': %s, 'shape': (%d, %d), }" % (descr, fortran, len(rows), cols)
+    prefix = 10 if version == 1 else 12
+    head += " " * ((64 - (prefix + len(head) + 1) % 64) % 64) + "\n"
+    s = b"\x93NUMPY" + bytes([version, 0]) + struct.pack("<H" if version == 1 else "<I", len(head)) + head.encode()
+    values = [rows[i][k] for k in range(cols) for i in range(len(rows))] if fortran else [v for r in rows for v in r]
+    return s + struct.pack(descr[0] + "%d%s" % (len(values), "f" if descr[2] == "4" else "d"), *values)
+
+
+put("particles_npy", "f4.npy", npy("<f4", False))
+put("particles_npy", "f8_radius.npy", npy("<f8", True))
+put("particles_npy", "be_f4_fortran_v2.npy", npy(">f4", True, fortran=True, version=2))
+put("particles_npy", "be_f8_v3.npy", npy(">f8", False, version=3))
 
 # ---- meshes ----------------------------------------------------------------------------------
 CUBE_V = [(x, y, z) for x in (0, 1) for y in (0, 1) for z in (0, 1)]
