@@ -499,6 +499,43 @@ TEST(ParticleFormatsCsv, BadParaViewCsv)
   expect_errors(bad_files, test_dir());
 }
 
+// Headers claiming 4*10^7 points (within the particle limit) in small files fail with the
+// checks that run before the ~1 GB of positions is allocated (each message is that check's).
+TEST(ParticleFormatsXml, HugeCountsFailFastWithoutAllocating)
+{
+  const std::string head = "<VTKFile type=\"PolyData\" byte_order=\"LittleEndian\"";
+  const std::string piece = "><PolyData><Piece NumberOfPoints=\"40000000\"><Points><DataArray type=\"Float64\" "
+                            "NumberOfComponents=\"3\" format=\"";
+  const std::string tail = "</Points></Piece></PolyData>";
+  std::string raw_header, zlib_header;
+  put<uint32_t>(raw_header, 960000000u, false);
+  for (uint32_t v : {1u, 960000000u, 0u, 20u}) put<uint32_t>(zlib_header, v, false);
+  struct Huge {
+    std::string name, bytes, cause;
+  };
+  const std::vector<Huge> files = {
+      {"raw.vtp", head + piece + "appended\" offset=\"0\"/>" + tail + "<AppendedData encoding=\"raw\">_" + raw_header +
+                      std::string(1000, '\0') + "</AppendedData></VTKFile>",
+       "960000000 bytes are needed but at most"},
+      {"zlib.vtp", head + " compressor=\"vtkZLibDataCompressor\"" + piece + "binary\">" + base64(zlib_header) +
+                       base64(std::string(20, 'x')) + "</DataArray>" + tail + "</VTKFile>",
+       "claims 960000000 bytes from 20 compressed bytes, more than zlib can produce"},
+      {"ascii.vtp", head + piece + "ascii\">" + std::string(10000, '1') + "</DataArray>" + tail + "</VTKFile>",
+       "1 values for 40000000 points of 3 components"},
+      {"huge.npy", npy(known_set(), "<f8", false, false, 1, "(40000000, 3)"), "needs 960000000 data bytes, the file has 96"}};
+  for (const Huge& f : files) {
+    std::string msg;
+    try {
+      parse_particles(f.bytes, f.name);
+      ADD_FAILURE() << f.name << ": read without error";
+    } catch (const Error& e) {
+      msg = e.what();
+    }
+    EXPECT_NE(msg.find(f.name + ": "), std::string::npos) << msg;
+    EXPECT_NE(msg.find(f.cause), std::string::npos) << "'" << f.cause << "' not in: " << msg;
+  }
+}
+
 TEST(ParticleFormatsXml, DamagedFilesNeverCrash)
 {
   auto layout = [](const char* format, bool zlib, const char* appended) {

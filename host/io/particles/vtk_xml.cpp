@@ -195,9 +195,15 @@ class VtkXmlReader {
   }
 
  private:
+  // Lines are counted on from the last offset asked for when they can be: the labels of the
+  // arrays ask in file order, so that a file of many arrays is still read in linear time.
   size_t line_of(size_t off) const
   {
-    return 1 + std::count(d_.begin(), d_.begin() + static_cast<std::ptrdiff_t>(std::min(off, d_.size())), '\n');
+    off = std::min(off, d_.size());
+    if (off < counted_to_) counted_to_ = 0, counted_lines_ = 1;
+    counted_lines_ += std::count(d_.begin() + static_cast<std::ptrdiff_t>(counted_to_), d_.begin() + static_cast<std::ptrdiff_t>(off), '\n');
+    counted_to_ = off;
+    return counted_lines_;
   }
   template <typename... Parts>
   [[noreturn]] void bad(size_t off, const Parts&... parts) const
@@ -641,6 +647,7 @@ class VtkXmlReader {
   ArrayRef* collecting_ = nullptr;  // the array whose inline text is being gathered
   size_t collect_depth_ = 0;        // the depth of its element
   size_t appended_start_ = std::string::npos, appended_end_ = std::string::npos;
+  mutable size_t counted_to_ = 0, counted_lines_ = 1;  // line_of's memo: the line at offset counted_to_
   std::string decoded_, inflated_;  // an array's base64-decoded and inflated bytes
 };
 
