@@ -332,6 +332,74 @@ TEST(BadInputMatrix, Csv)
              });
 }
 
+// A VTK XML file of 2 points: positions and radii inline as ascii, or appended raw (little-endian, UInt32 headers).
+std::string vtu(const std::string& points, const std::string& radius = "0.5 0.5")
+{
+  return "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n"
+         "<Piece NumberOfPoints=\"2\">\n<PointData>\n<DataArray type=\"Float32\" Name=\"radius\" format=\"ascii\">" + radius +
+         "</DataArray>\n</PointData>\n<Points>\n<DataArray type=\"Float32\" NumberOfComponents=\"3\" format=\"ascii\">" + points +
+         "</DataArray>\n</Points>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+}
+
+std::string vtu_appended(uint32_t claimed_bytes, const std::string& data, uint64_t offset = 0)
+{
+  return "<VTKFile type=\"PolyData\" byte_order=\"LittleEndian\"><PolyData><Piece NumberOfPoints=\"2\"><Points>"
+         "<DataArray type=\"Float32\" NumberOfComponents=\"3\" format=\"appended\" offset=\"" + std::to_string(offset) +
+         "\"/></Points></Piece></PolyData><AppendedData encoding=\"raw\">\n _" + le(claimed_bytes) + data + "\n</AppendedData></VTKFile>\n";
+}
+
+TEST(BadInputMatrix, VtkXml)
+{
+  std::string six;
+  for (float v : {0.f, 0.f, 0.f, 1.f, 1.f, 1.f}) six += le(v);
+  run_matrix(Kind::Particles, "vtk_xml",
+             {
+                 {"empty.vtu", "", {"empty file"}},
+                 {"garbage.vtu", garbage(3000), {"not a VTK XML file"}},
+                 {"truncated.vtu", vtu("0 0 0 1 1 1").substr(0, 150), {"truncated"}},
+                 {"value_count.vtu", vtu("0 0 0 1 1 1", "0.5 0.5 0.5"), {"<DataArray Name=\"radius\"> in Piece 0: 3 values for 2 points"}},
+                 {"nan.vtu", vtu("0 0 0 1 nan 1"), {"particle 1", "not finite"}},
+                 {"zero_radius.vtu", vtu("0 0 0 1 1 1", "0.5 0"), {"particle 1", "radius 0", "must be finite and > 0"}},
+                 {"two_components.vtp", [] {
+                    std::string s = vtu("0 0 0 1 1 1");
+                    return s.replace(s.find("NumberOfComponents=\"3\""), 22, "NumberOfComponents=\"2\"");
+                  }(), {"<Points>", "has 2 components, expected 3"}},
+                 {"truncated_appended.vtp", vtu_appended(24, six.substr(0, 10)), {"24 bytes are needed but at most"}},
+                 {"huge_appended.vtp", vtu_appended(24u << 20, six), {"6291456 values for 2 points"}},
+                 {"offset_past_end.vtp", vtu_appended(24, six, 5000), {"offset 5000 is past the end of the appended data"}},
+                 {"lz4.vtu", [] {
+                    std::string s = vtu("0 0 0 1 1 1");
+                    return s.replace(s.find("byte_order"), 0, "compressor=\"vtkLZ4DataCompressor\" ");
+                  }(), {"vtkLZ4DataCompressor", "not supported"}},
+             });
+}
+
+// A .npy file: version 1.0, the header dict padded to 64 bytes, then the data as given.
+std::string npy(const std::string& descr, const std::string& shape, const std::string& data)
+{
+  std::string dict = "{'descr': '" + descr + "', 'fortran_order': False, 'shape': " + shape + ", }";
+  while ((10 + dict.size() + 1) % 64) dict += ' ';
+  return std::string("\x93NUMPY\x01\x00", 8) + le(static_cast<uint16_t>(dict.size() + 1)) + dict + "\n" + data;
+}
+
+TEST(BadInputMatrix, Npy)
+{
+  std::string six, nan;
+  for (float v : {0.f, 0.f, 0.f, 1.f, 1.f, 1.f}) six += le(v);
+  for (float v : {0.f, 0.f, 0.f, 1.f, kNaN, 1.f}) nan += le(v);
+  run_matrix(Kind::Particles, "npy",
+             {
+                 {"empty.npy", "", {"empty file"}},
+                 {"garbage.npy", garbage(400), {"byte offset 0", "not a NumPy .npy file"}},
+                 {"truncated.npy", npy("<f4", "(2, 3)", six.substr(0, 20)), {"needs 24 data bytes, the file has 20"}},
+                 {"huge_shape.npy", npy("<f4", "(40000000, 3)", six), {"needs 480000000 data bytes, the file has 24"}},
+                 {"wrong_shape.npy", npy("<f4", "(3, 2)", six), {"shape (3, 2) is not supported"}},
+                 {"integers.npy", npy("<i8", "(2, 3)", six + six), {"'descr' '<i8' is not supported"}},
+                 {"nan.npy", npy("<f4", "(2, 3)", nan), {"particle 1", "not finite"}},
+                 {"zero_radius.npy", npy("<f4", "(1, 4)", six.substr(0, 12) + le(0.f)), {"particle 0", "radius 0"}},
+             });
+}
+
 TEST(BadInputMatrix, MeshObjAndPly)
 {
   std::string cube_ply = "ply\nformat binary_little_endian 1.0\nelement vertex 8\nproperty float x\nproperty float y\n"

@@ -208,6 +208,7 @@ class VtkXmlReader {
   template <typename... Parts>
   [[noreturn]] void bad(size_t off, const Parts&... parts) const
   {
+    if (!have_root_) fail(src_, ": line ", line_of(off), ": not a VTK XML file: ", parts...);  // garbage before any element
     fail(src_, ": line ", line_of(off), ": ", parts...);
   }
 
@@ -349,7 +350,7 @@ class VtkXmlReader {
     std::string_view parent = open.empty() ? std::string_view() : open.back();
     if (open.empty()) {
       if (t.name != "VTKFile")
-        bad(t.at, "not a VTK XML file (the first element is <", shown(t.name), ">, expected <VTKFile>)");
+        bad(t.at, "the first element is <", shown(t.name), ">, expected <VTKFile>");
       root(t);
     } else if (open.size() == 1 && t.name == dataset_) {
       dataset_at_ = t.at;
@@ -452,8 +453,11 @@ class VtkXmlReader {
     while (pos_ < d_.size() && is_space(d_[pos_])) ++pos_;
     if (pos_ >= d_.size() || d_[pos_] != '_') bad(t.at, "<AppendedData>: the data must start with '_'");
     appended_start_ = pos_ + 1;
-    appended_end_ = d_.size();
-    if (appended_base64_) appended_end_ = std::min(d_.size(), d_.find('<', appended_start_));
+    // Raw data may hold any byte, but not before its own end tag: the last </AppendedData> ends
+    // it (the end of the file when it was cut), so that a short array never reads the XML after it.
+    size_t end_tag = d_.rfind("</AppendedData>");
+    appended_end_ = end_tag == std::string::npos || end_tag < appended_start_ ? d_.size() : end_tag;
+    if (appended_base64_) appended_end_ = std::min(appended_end_, d_.find('<', appended_start_));
   }
 
   // ---- the values ------------------------------------------------------------------------
