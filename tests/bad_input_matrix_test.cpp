@@ -367,10 +367,10 @@ TEST(BadInputMatrix, VtkXml)
                  {"truncated_appended.vtp", vtu_appended(24, six.substr(0, 10)), {"24 bytes are needed but at most"}},
                  {"huge_appended.vtp", vtu_appended(24u << 20, six), {"6291456 values for 2 points"}},
                  {"offset_past_end.vtp", vtu_appended(24, six, 5000), {"offset 5000 is past the end of the appended data"}},
-                 {"lz4.vtu", [] {
+                 {"lzma.vtu", [] {
                     std::string s = vtu("0 0 0 1 1 1");
-                    return s.replace(s.find("byte_order"), 0, "compressor=\"vtkLZ4DataCompressor\" ");
-                  }(), {"vtkLZ4DataCompressor", "not supported"}},
+                    return s.replace(s.find("byte_order"), 0, "compressor=\"vtkLZMADataCompressor\" ");
+                  }(), {"vtkLZMADataCompressor", "not supported"}},
              });
 }
 

@@ -306,6 +306,56 @@ TEST(ParticleFormatsXml, FloatArraysRoundTripExactly)
   }
 }
 
+// Files VTK 9.1's own writers wrote (scripts/make_vtk_xml_samples.py): every data mode, zlib
+// and LZ4, UInt32 and UInt64 headers, big-endian; 1 or 300 copies of the known particles, copy
+// k moved by 200 k along x (300 copies: arrays of several compression blocks).
+TEST(ParticleFormatsXml, VtkWrittenFilesRead)
+{
+  const fs::path dir = fs::path(BLOBCAST_SOURCE_DIR) / "tests" / "data" / "vtk_xml";
+  size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    SCOPED_TRACE(name);
+    const size_t copies = std::stoul(name.substr(name.rfind('_') + 1));
+    ParticleSet p = read_particles(e.path().string());
+    ASSERT_EQ(p.positions.size(), 4 * copies);
+    ASSERT_EQ(p.radius.size(), 4 * copies);
+    ASSERT_EQ(p.strength.size(), 4 * copies);
+    ASSERT_EQ(p.velocity.size(), 4 * copies);
+    size_t wrong = 0;
+    for (size_t i = 0; i < p.positions.size(); ++i) {
+      const glm::dvec3 want(double(float(kPos[i % 4].x + 200.0 * double(i / 4))), kPos[i % 4].y, kPos[i % 4].z);
+      wrong += p.positions[i] != want || p.radius[i] != kRad[i % 4] || p.strength[i] != kStr[i % 4] || p.velocity[i] != kVel[i % 4];
+    }
+    EXPECT_EQ(wrong, 0u) << "particles that differ from those written";
+    ++files;
+  }
+  EXPECT_EQ(files, 12u) << "the files scripts/make_vtk_xml_samples.py writes";
+}
+
+// LZ4 blocks damaged: every outcome is a read or a bc::Error (the seeds fuzz them further).
+TEST(ParticleFormatsXml, DamagedLz4BlocksNeverCrash)
+{
+  const std::string path = (fs::path(BLOBCAST_SOURCE_DIR) / "tests" / "data" / "vtk_xml" / "appended_raw_lz4_uint32_300.vtp").string();
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t data = bytes.find("   _") + 4;
+  ASSERT_LT(data, bytes.size());
+  std::mt19937 rng(99);
+  size_t errors = 0;
+  for (int k = 0; k < 400; ++k) {
+    std::string b = bytes;
+    for (int f = 0; f < 1 + k % 3; ++f) b[data + rng() % (b.size() - data)] = static_cast<char>(rng());
+    try {
+      parse_particles(b, "damaged.vtp");
+    } catch (const Error& e) {
+      ++errors;
+      EXPECT_NE(std::string(e.what()).find("damaged.vtp: "), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_GT(errors, 100u);
+}
+
 TEST(ParticleFormatsNpy, EveryLayoutReadsTheKnownParticles)
 {
   fs::path d = test_dir();
@@ -419,8 +469,8 @@ TEST(ParticleFormatsXml, BadFilesNameFileArrayAndCause)
       BadFile{"WrongRoot", "html.vtu", "<html><body/></html>", {"line 1", "the first element is <html>"}},
       BadFile{"ImageData", "image.vti.vtu", "<VTKFile type=\"ImageData\"><ImageData/></VTKFile>",
               {"type='ImageData'", "not supported", "UnstructuredGrid or PolyData"}},
-      BadFile{"Lz4", "lz4.vtu", small_vtu("0 0 0 1 1 1", "1 1", " compressor=\"vtkLZ4DataCompressor\""),
-              {"vtkLZ4DataCompressor", "not supported"}},
+      BadFile{"Lzma", "lzma.vtu", small_vtu("0 0 0 1 1 1", "1 1", " compressor=\"vtkLZMADataCompressor\""),
+              {"vtkLZMADataCompressor", "not supported"}},
       BadFile{"MismatchedTag", "tags.vtp", "<VTKFile type=\"PolyData\"><PolyData></UnstructuredGrid></VTKFile>",
               {"line 1", "</UnstructuredGrid> does not close <PolyData>"}},
       BadFile{"TruncatedXml", "cut.vtu", small_vtu("0 0 0 1 1 1", "1 1").substr(0, 120), {"truncated"}},

@@ -25,7 +25,8 @@ inline constexpr size_t kMaxParticles = 50'000'000;
 //   .bgeo  Houdini classic BGEO (V5), gzip-compressed or not (also .bgeo.gz)
 //   .ply   PLY, ascii / binary_little_endian / binary_big_endian, element vertex
 //   .xyz   raw little-endian float32 x y z triples
-//   .vtu .vtp  VTK XML UnstructuredGrid / PolyData: ascii, binary (base64, zlib blocks) or appended
+//   .vtu .vtp  VTK XML UnstructuredGrid / PolyData: ascii, binary (base64) or appended (raw or
+//          base64), uncompressed or in zlib / LZ4 blocks
 //   .csv   a header line naming the columns (x,y,z or ParaView's "Points:0",...), then rows
 //          separated by ',', ';' or tabs (as the header is)
 //   .npy   NumPy float32/float64 array of shape (N, 3) x y z or (N, 4) x y z radius

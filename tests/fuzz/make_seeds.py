@@ -147,15 +147,46 @@ put("particles_csv", "tab.csv", "Points_0\tPoints_1\tPoints_2\n1\t2\t3\n4\t5\t6\
 
 
 # ---- VTK XML (.vtu / .vtp) --------------------------------------------------------------------
-def vtk_xml(fmt, dataset="UnstructuredGrid", big=False, header64=False, zlib_blocks=0, appended="raw", pieces=1):
-    """fmt: ascii | binary | appended; zlib_blocks: block size (0: uncompressed)."""
+def lz4_block(data):
+    """A greedy LZ4 block (the raw block format vtkLZ4DataCompressor writes): literals and matches."""
+    out, i, lit, last = bytearray(), 0, 0, {}
+
+    def length(n):
+        return bytes([255] * ((n - 15) // 255) + [(n - 15) % 255]) if n >= 15 else b""
+
+    def sequence(end, offset=0, match=0):
+        literals = data[lit:end]
+        token = (min(len(literals), 15) << 4) | (min(match - 4, 15) if offset else 0)
+        out.extend(bytes([token]) + length(len(literals)) + literals)
+        if offset:
+            out.extend(struct.pack("<H", offset) + length(match - 4))
+
+    while i + 4 <= len(data) - 5:
+        j = last.get(data[i:i + 4])
+        last[data[i:i + 4]] = i
+        if j is None or i - j > 65535:
+            i += 1
+            continue
+        m = 4
+        while i + m < len(data) - 5 and data[j + m] == data[i + m]:
+            m += 1
+        sequence(i, i - j, m)
+        i += m
+        lit = i
+    sequence(len(data))
+    return bytes(out)
+
+
+def vtk_xml(fmt, dataset="UnstructuredGrid", big=False, header64=False, zlib_blocks=0, appended="raw", pieces=1, lz4=False):
+    """fmt: ascii | binary | appended; zlib_blocks: block size (0: uncompressed); lz4: LZ4 blocks instead of zlib."""
     e = ">" if big else "<"
     hfmt = e + ("Q" if header64 else "I")
     appended_bytes = [b""]
 
     def payload(data, b64):
         if zlib_blocks:
-            blocks = [zlib.compress(data[k:k + zlib_blocks]) for k in range(0, len(data), zlib_blocks)]
+            compress = lz4_block if lz4 else zlib.compress
+            blocks = [compress(data[k:k + zlib_blocks]) for k in range(0, len(data), zlib_blocks)]
             head = struct.pack(hfmt, len(blocks)) + struct.pack(hfmt, zlib_blocks) + struct.pack(hfmt, len(data) % zlib_blocks)
             head += b"".join(struct.pack(hfmt, len(z)) for z in blocks)
             body = b"".join(blocks)
@@ -176,7 +207,7 @@ def vtk_xml(fmt, dataset="UnstructuredGrid", big=False, header64=False, zlib_blo
 
     s = '<?xml version="1.0"?>\n<!-- seed -->\n<VTKFile type="%s" version="1.0" byte_order="%s" header_type="%s"%s>\n<%s>\n' % (
         dataset, "BigEndian" if big else "LittleEndian", "UInt64" if header64 else "UInt32",
-        ' compressor="vtkZLibDataCompressor"' if zlib_blocks else "", dataset)
+        ' compressor="%s"' % ("vtkLZ4DataCompressor" if lz4 else "vtkZLibDataCompressor") if zlib_blocks else "", dataset)
     for k in range(pieces):
         lo, hi = len(POS) * k // pieces, len(POS) * (k + 1) // pieces
         s += '<Piece NumberOfPoints="%d">\n<PointData>\n' % (hi - lo)
@@ -200,6 +231,8 @@ put("particles_vtu", "appended_raw.vtu", vtk_xml("appended", "PolyData"))
 put("particles_vtu", "appended_raw_zlib64.vtu", vtk_xml("appended", header64=True, zlib_blocks=20, pieces=2))
 put("particles_vtu", "appended_base64_be.vtu", vtk_xml("appended", big=True, appended="base64"))
 put("particles_vtu", "appended_base64_zlib.vtu", vtk_xml("appended", zlib_blocks=32, appended="base64"))
+put("particles_vtu", "binary_lz4.vtu", vtk_xml("binary", zlib_blocks=24, lz4=True))
+put("particles_vtu", "appended_raw_lz4_64.vtu", vtk_xml("appended", header64=True, zlib_blocks=1000, lz4=True))
 
 
 # ---- NumPy .npy ----------------------------------------------------------------------------

@@ -1,6 +1,7 @@
 // VTK XML particle files: UnstructuredGrid (.vtu) and PolyData (.vtp), as ParaView and newer
 // SPlisHSPlasH write them. Data arrays in format="ascii", "binary" (base64, raw or
-// vtkZLibDataCompressor blocks) or "appended" (<AppendedData encoding="raw" or "base64">),
+// vtkZLibDataCompressor or vtkLZ4DataCompressor blocks) or "appended" (<AppendedData
+// encoding="raw" or "base64">),
 // either byte order, UInt32 or UInt64 headers, several Pieces. The XML is read by a small
 // tokenizer of its own (elements, attributes, comments, processing instructions, CDATA): the
 // files are simple, and the appended section is raw bytes that no XML parser accepts anyway.
@@ -9,6 +10,7 @@
 #include <algorithm>
 #include <array>
 #include <charconv>
+#include <cstring>
 #include <cstdint>
 #include <optional>
 #include <string_view>
@@ -51,6 +53,50 @@ std::string shown(std::string_view name)
 {
   std::string p = printable(name);
   return p.substr(1, p.size() - 2);
+}
+
+// Decodes one LZ4 block (the raw block format, as vtkLZ4DataCompressor writes it with
+// LZ4_compress_default) into exactly dst_size bytes; "" on success, else the cause.
+std::string lz4_block(std::string_view src, char* dst, uint64_t dst_size)
+{
+  const auto* in = reinterpret_cast<const unsigned char*>(src.data());
+  const size_t n = src.size();
+  size_t ip = 0;
+  uint64_t op = 0;
+  auto length = [&](size_t len) -> std::optional<size_t> {  // a 4-bit length of 15 goes on in bytes of 255
+    if (len != 15) return len;
+    unsigned char b;
+    do {
+      if (ip >= n) return std::nullopt;
+      b = in[ip++];
+      len += b;
+    } while (b == 255);
+    return len;
+  };
+  while (ip < n) {
+    const unsigned char token = in[ip++];
+    std::optional<size_t> literals = length(token >> 4);
+    if (!literals || *literals > n - ip) return "truncated LZ4 data (a literal run past the end of the block)";
+    if (*literals > dst_size - op) return "LZ4 data inflates to more than the " + std::to_string(dst_size) + " bytes the header gives";
+    std::memcpy(dst + op, in + ip, *literals);
+    ip += *literals;
+    op += *literals;
+    if (ip == n) break;  // the last sequence holds only literals
+    if (n - ip < 2) return "truncated LZ4 data (a match offset past the end of the block)";
+    const size_t offset = in[ip] | (size_t(in[ip + 1]) << 8);
+    ip += 2;
+    if (offset == 0 || offset > op) return "corrupt LZ4 data (a match offset of " + std::to_string(offset) + " before the start)";
+    std::optional<size_t> match = length(token & 15);
+    if (!match) return "truncated LZ4 data (a match length past the end of the block)";
+    const uint64_t m = *match + 4;
+    if (m > dst_size - op) return "LZ4 data inflates to more than the " + std::to_string(dst_size) + " bytes the header gives";
+    if (offset >= m) std::memcpy(dst + op, dst + op - offset, m);
+    else
+      for (uint64_t k = 0; k < m; ++k) dst[op + k] = dst[op + k - offset];  // overlapping: a repeating pattern
+    op += m;
+  }
+  if (op != dst_size) return "LZ4 data inflates to " + std::to_string(op) + " bytes, the header gives " + std::to_string(dst_size);
+  return {};
 }
 
 // One start or end tag.
@@ -392,10 +438,13 @@ class VtkXmlReader {
       bad(t.at, "<VTKFile header_type=", printable(*header), ">: expected UInt32 or UInt64");
     header_bytes_ = header && *header == "UInt64" ? 8 : 4;
     const std::string* compressor = t.find("compressor");
-    if (compressor && !compressor->empty() && *compressor != "vtkZLibDataCompressor")
+    compressor_ = !compressor || compressor->empty()        ? Compressor::None
+                  : *compressor == "vtkZLibDataCompressor" ? Compressor::Zlib
+                  : *compressor == "vtkLZ4DataCompressor"  ? Compressor::Lz4
+                                                           : Compressor::Unsupported;
+    if (compressor_ == Compressor::Unsupported)
       bad(t.at, "<VTKFile compressor=", printable(*compressor),
-          "> is not supported (only vtkZLibDataCompressor; save uncompressed or with zlib)");
-    compressed_ = compressor && !compressor->empty();
+          "> is not supported (expected vtkZLibDataCompressor or vtkLZ4DataCompressor; save uncompressed, with zlib or LZ4)");
   }
 
   void data_array(const Tag& t, bool points)
@@ -512,7 +561,7 @@ class VtkXmlReader {
         bad_array(a, "the header gives ", bytes, " bytes, not a whole number of ", a.type_name, " values (", type_size, " bytes)");
       if (bytes != want) wrong_count(a, bytes / type_size, n);
     };
-    if (!compressed_) {
+    if (compressor_ == Compressor::None) {
       check_total(header("the header (byte count)"));
       what = "the data";
       return in.take(want, failing);
@@ -540,15 +589,22 @@ class VtkXmlReader {
         bad_array(a, "compressed blocks 0..", b, " claim ", compressed, " bytes, but at most ", in.bound(),
                   " are left (truncated data or a corrupt header)");
     }
-    // zlib inflates at most about 1032:1: a larger claim is a corrupt header, refused before allocating.
-    if (total > 1100 * compressed + 64 * blocks)
-      bad_array(a, "the compression header claims ", total, " bytes from ", compressed, " compressed bytes, more than zlib can produce");
+    // zlib inflates at most about 1032:1, LZ4 about 255:1: a larger claim is a corrupt header,
+    // refused before allocating.
+    if (total > (compressor_ == Compressor::Zlib ? 1100 : 260) * compressed + 64 * blocks)
+      bad_array(a, "the compression header claims ", total, " bytes from ", compressed, " compressed bytes, more than ",
+                compressor_ == Compressor::Zlib ? "zlib" : "LZ4", " can produce");
     inflated_.resize(total);
     uint64_t at = 0;
     for (uint64_t b = 0; b < blocks; ++b) {
       what = "compressed block " + std::to_string(b);
       std::string_view z = in.take(sizes[b], failing);
       const uint64_t expect = b + 1 == blocks && last_size ? last_size : block_size;
+      if (compressor_ == Compressor::Lz4) {
+        if (std::string cause = lz4_block(z, inflated_.data() + at, expect); !cause.empty()) bad_array(a, what, ": ", cause);
+        at += expect;
+        continue;
+      }
       uLongf got = static_cast<uLongf>(expect);
       int rc = uncompress(reinterpret_cast<Bytef*>(inflated_.data() + at), &got, reinterpret_cast<const Bytef*>(z.data()),
                           static_cast<uLong>(z.size()));
@@ -645,7 +701,9 @@ class VtkXmlReader {
   bool have_root_ = false;
   std::string dataset_;
   size_t dataset_at_ = 0;
-  bool big_endian_ = false, compressed_ = false, appended_base64_ = false;
+  enum class Compressor { None, Zlib, Lz4, Unsupported };
+  Compressor compressor_ = Compressor::None;
+  bool big_endian_ = false, appended_base64_ = false;
   int header_bytes_ = 4;
   std::vector<PieceRef> pieces_;
   ArrayRef* collecting_ = nullptr;  // the array whose inline text is being gathered
