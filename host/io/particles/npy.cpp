@@ -187,8 +187,8 @@ void read_npy(const std::string& data, const std::string& src, ParticleSet& out)
 
   // C order: row i is particle i; Fortran order: column k holds coordinate k of every particle.
   const uint64_t row_step = h.fortran_order ? size : columns * size, column_step = h.fortran_order ? n * size : size;
-  out.positions.resize(n);
-  if (columns == 4) out.radius.resize(n);
+  out.positions.reserve(n);  // reserve and push_back: the memory is touched once, as it is written
+  if (columns == 4) out.radius.reserve(n);
   const char* base = data.data() + body;
   auto value = [&](uint64_t i, uint64_t k) {
     const char* p = base + i * row_step + k * column_step;
@@ -196,11 +196,13 @@ void read_npy(const std::string& data, const std::string& src, ParticleSet& out)
   };
   for (uint64_t i = 0; i < n; ++i) {
     auto where = [&] { return "byte offset " + std::to_string(body + i * row_step); };
-    out.positions[i] = {value(i, 0), value(i, 1), value(i, 2)};
-    check_position(src, i, out.positions[i], where);
+    const glm::dvec3 p(value(i, 0), value(i, 1), value(i, 2));
+    check_position(src, i, p, where);
+    out.positions.push_back(p);
     if (columns == 4) {
-      out.radius[i] = value(i, 3);
-      check_radius(src, i, out.radius[i], where);
+      const double r = value(i, 3);
+      check_radius(src, i, r, where);
+      out.radius.push_back(r);
     }
   }
 }

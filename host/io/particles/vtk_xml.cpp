@@ -659,10 +659,11 @@ class VtkXmlReader {
     } else {
       ArrayRef& a = *piece.positions;
       auto where = [&] { return a.label; };
-      read_array<3>(a, n, [&] { out_.positions.resize(base + n); }, [&](uint64_t i, const std::array<double, 3>& v) {
+      // reserve and push_back: the memory is touched once, as it is written (resize would zero it first).
+      read_array<3>(a, n, [&] { out_.positions.reserve(base + n); }, [&](uint64_t i, const std::array<double, 3>& v) {
         glm::dvec3 p(v[0], v[1], v[2]);
         check_position(src_, base + i, p, where);
-        out_.positions[base + i] = p;
+        out_.positions.push_back(p);
       });
     }
     for (ArrayRef& a : piece.attributes) {
@@ -671,17 +672,17 @@ class VtkXmlReader {
       size_t have = a.role == Role::Radius ? out_.radius.size() : a.role == Role::Strength ? out_.strength.size() : out_.velocity.size();
       if (have != base) bad_array(a, "an earlier Piece has no ", kind, " array (every Piece needs one, or none)");
       if (a.role == Role::Velocity) {
-        read_array<3>(a, n, [&] { out_.velocity.resize(base + n); },
-                      [&](uint64_t i, const std::array<double, 3>& v) { out_.velocity[base + i] = {v[0], v[1], v[2]}; });
+        read_array<3>(a, n, [&] { out_.velocity.reserve(base + n); },
+                      [&](uint64_t, const std::array<double, 3>& v) { out_.velocity.emplace_back(v[0], v[1], v[2]); });
       } else if (a.role == Role::Radius) {
-        read_array<1>(a, n, [&] { out_.radius.resize(base + n); }, [&](uint64_t i, const std::array<double, 1>& v) {
+        read_array<1>(a, n, [&] { out_.radius.reserve(base + n); }, [&](uint64_t i, const std::array<double, 1>& v) {
           check_radius(src_, base + i, v[0], where);
-          out_.radius[base + i] = v[0];
+          out_.radius.push_back(v[0]);
         });
       } else {
-        read_array<1>(a, n, [&] { out_.strength.resize(base + n); }, [&](uint64_t i, const std::array<double, 1>& v) {
+        read_array<1>(a, n, [&] { out_.strength.reserve(base + n); }, [&](uint64_t i, const std::array<double, 1>& v) {
           check_strength(src_, base + i, v[0], where);
-          out_.strength[base + i] = v[0];
+          out_.strength.push_back(v[0]);
         });
       }
     }
