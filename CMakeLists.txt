@@ -86,6 +86,7 @@ add_library(blobcast_core_objects OBJECT
   host/scene/scene_writer.cpp
   host/io/ply_file.cpp
   host/io/read_file.cpp
+  host/io/mapped_file.cpp
   host/io/gzip.cpp
   host/io/particle_reader.cpp
   host/io/mesh_reader.cpp

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "io/mapped_file.h"
 #include "io/read_file.h"
 
 namespace bc::test {
@@ -68,6 +69,38 @@ TEST(ReadFile, FailuresNameTheFileWhatItIsAndTheCause)
   EXPECT_EQ(error_of((d / "big.txt").string(), 999),
             (d / "big.txt").string() + ": file of 1000 bytes exceeds the limit of 999 bytes");
   EXPECT_EQ(read_file((d / "big.txt").string(), "test file", 1000).size(), 1000u);
+}
+
+// io/mapped_file.h: a large regular file is mapped and gives the same bytes as read_file; a
+// small one, a folder, a missing file and one over the limit take read_file's path and messages.
+TEST(MappedFile, LargeFilesAreMappedSmallOnesReadWithTheSameBytesAndMessages)
+{
+  fs::path d = fresh_dir("mapped");
+  std::string big;
+  for (uint64_t i = 0; i < MappedFile::kMinMappedBytes + 12345; ++i) big += static_cast<char>((i * 2654435761u) >> 13);
+  std::ofstream(d / "big.bin", std::ios::binary) << big;
+  std::ofstream(d / "small.bin", std::ios::binary) << "tiny";
+  {
+    MappedFile m((d / "big.bin").string(), "test file");
+    EXPECT_TRUE(m.mapped());
+    ASSERT_EQ(m.bytes().size(), big.size());
+    EXPECT_TRUE(m.bytes() == big);
+  }
+  MappedFile small((d / "small.bin").string(), "test file");
+  EXPECT_FALSE(small.mapped());
+  EXPECT_EQ(small.bytes(), "tiny");
+  auto message = [](const fs::path& p, uint64_t max = UINT64_MAX) {
+    try {
+      MappedFile m(p.string(), "test file", max);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_EQ(message(d / "missing.bin"), error_of((d / "missing.bin").string()));
+  EXPECT_EQ(message(d), error_of(d.string()));
+  EXPECT_EQ(message(d / "big.bin", 1000), error_of((d / "big.bin").string(), 1000));
+  EXPECT_NE(message(d / "big.bin", 1000).find("exceeds the limit of 1000 bytes"), std::string::npos);
 }
 
 }  // namespace

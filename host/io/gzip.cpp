@@ -7,12 +7,12 @@
 
 namespace bc {
 
-bool is_gzip(const std::string& data)
+bool is_gzip(std::string_view data)
 {
   return data.size() >= 2 && static_cast<unsigned char>(data[0]) == 0x1f && static_cast<unsigned char>(data[1]) == 0x8b;
 }
 
-GzipInflater::GzipInflater(const std::string& gz, const std::string& source) : in_(gz), src_(source)
+GzipInflater::GzipInflater(std::string_view gz, const std::string& source) : in_(gz), src_(source)
 {
   std::memset(&zs_, 0, sizeof(zs_));
   if (inflateInit2(&zs_, 15 + 16) != Z_OK) fail(src_, ": cannot start gzip decompression");

@@ -5,11 +5,12 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 namespace bc {
 
 // The data starts with the gzip magic number (1f 8b).
-bool is_gzip(const std::string& data);
+bool is_gzip(std::string_view data);
 
 // Streams a gzip file's decompressed bytes on demand, so that memory follows the data that
 // is really there and never what a header claims. Concatenated gzip members are one stream.
@@ -17,7 +18,7 @@ bool is_gzip(const std::string& data);
 class GzipInflater {
  public:
   // `gz` and `source` must outlive the inflater.
-  GzipInflater(const std::string& gz, const std::string& source);
+  GzipInflater(std::string_view gz, const std::string& source);
   ~GzipInflater();
   GzipInflater(const GzipInflater&) = delete;
   GzipInflater& operator=(const GzipInflater&) = delete;
@@ -36,7 +37,7 @@ class GzipInflater {
   // One inflate call into [dst, dst + cap); returns the bytes produced.
   size_t step(char* dst, size_t cap, size_t produced_so_far);
 
-  const std::string& in_;
+  std::string_view in_;
   const std::string& src_;
   z_stream zs_;
   size_t in_pos_ = 0;

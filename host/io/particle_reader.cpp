@@ -5,7 +5,7 @@
 
 #include "core/error.h"
 #include "io/particles/particle_formats.h"
-#include "io/read_file.h"
+#include "io/mapped_file.h"
 
 namespace bc {
 namespace {
@@ -38,7 +38,7 @@ Kind format_of(const std::string& path)
 
 }  // namespace
 
-ParticleSet parse_particles(const std::string& data, const std::string& path)
+ParticleSet parse_particles(std::string_view data, const std::string& path)
 {
   Kind kind = format_of(path);
   if (data.empty()) fail(path, ": empty file");
@@ -59,7 +59,8 @@ ParticleSet parse_particles(const std::string& data, const std::string& path)
 ParticleSet read_particles(const std::string& path)
 {
   format_of(path);  // an unknown format fails before the file is touched
-  return parse_particles(read_file(path, "particle file", kMaxFileBytes), path);
+  MappedFile file(path, "particle file", kMaxFileBytes);
+  return parse_particles(file.bytes(), path);
 }
 
 }  // namespace bc

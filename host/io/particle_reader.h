@@ -35,6 +35,6 @@ inline constexpr size_t kMaxParticles = 50'000'000;
 ParticleSet read_particles(const std::string& path);
 
 // The same on bytes already in memory; `path` names the file and picks the format.
-ParticleSet parse_particles(const std::string& data, const std::string& path);
+ParticleSet parse_particles(std::string_view data, const std::string& path);
 
 }  // namespace bc

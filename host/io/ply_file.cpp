@@ -96,7 +96,7 @@ int Header::find(const std::string& element) const
   return -1;
 }
 
-Header parse_header(const std::string& data, const std::string& source)
+Header parse_header(std::string_view data, const std::string& source)
 {
   if (data.empty()) fail(source, ": empty file");
   Header h;
@@ -193,7 +193,7 @@ Header parse_header(const std::string& data, const std::string& source)
   return h;
 }
 
-BodyReader::BodyReader(const std::string& data, const Header& header, const std::string& source)
+BodyReader::BodyReader(std::string_view data, const Header& header, const std::string& source)
     : data_(data), header_(header), source_(source), pos_(header.body_offset), row_start_(header.body_offset),
       line_(header.body_line), row_line_(header.body_line)
 {

@@ -48,13 +48,13 @@ struct Header {
 };
 
 // Parses the header of the PLY file held in `data`; `source` names the file in messages.
-Header parse_header(const std::string& data, const std::string& source);
+Header parse_header(std::string_view data, const std::string& source);
 
 // Walks the body of a parsed file, element by element in file order: for each element,
 // call read_row() element.count times, or skip_rows() once.
 class BodyReader {
  public:
-  BodyReader(const std::string& data, const Header& header, const std::string& source);
+  BodyReader(std::string_view data, const Header& header, const std::string& source);
 
   // Reads the next row of `element`: scalar property k's value goes to scalars[k]
   // (scalars has one slot per property); list property k's items replace (*lists)[k]
@@ -76,7 +76,7 @@ class BodyReader {
   [[noreturn, gnu::noinline, gnu::cold]] void truncated(uint64_t n, const Element& e) const;
   bool next_ascii_line();
 
-  const std::string& data_;
+  std::string_view data_;
   const Header& header_;
   const std::string& source_;
   size_t pos_;

@@ -24,6 +24,7 @@ add_library(blobcast_parsers_fuzz STATIC
   ${CMAKE_SOURCE_DIR}/host/scene/node_array.cpp
   ${CMAKE_SOURCE_DIR}/host/scene/camera_framing.cpp
   ${CMAKE_SOURCE_DIR}/host/io/read_file.cpp
+  ${CMAKE_SOURCE_DIR}/host/io/mapped_file.cpp
   ${CMAKE_SOURCE_DIR}/host/io/gzip.cpp
   ${CMAKE_SOURCE_DIR}/host/io/particle_reader.cpp
   ${CMAKE_SOURCE_DIR}/host/io/particles/particle_checks.cpp

@@ -22,7 +22,7 @@ struct BgeoAttribute {
 
 class BgeoReader {
  public:
-  BgeoReader(const std::string& data, const std::string& source, ParticleSet& out) : raw_(data), src_(source), out_(out)
+  BgeoReader(std::string_view data, const std::string& source, ParticleSet& out) : raw_(data), src_(source), out_(out)
   {
   }
 
@@ -111,7 +111,7 @@ class BgeoReader {
     }
 
     if (gz_) gz_->finish();
-    const std::string& d = gz_ ? gz_->data() : raw_;
+    std::string_view d = gz_ ? std::string_view(gz_->data()) : raw_;
     out_.positions.resize(npoints);
     if (radius >= 0) out_.radius.resize(npoints);
     if (strength >= 0) out_.strength.resize(npoints);
@@ -153,14 +153,14 @@ class BgeoReader {
   const char* need(uint64_t off, uint64_t n, const char* what)
   {
     if (gz_) gz_->ensure(off + n);
-    const std::string& d = gz_ ? gz_->data() : raw_;
+    std::string_view d = gz_ ? std::string_view(gz_->data()) : raw_;
     if (off + n > d.size())
       bad(off, "truncated: ", what, " needs ", n, " bytes but the ", gz_ ? "decompressed " : "", "data ends at byte ",
           d.size());
     return d.data() + off;
   }
 
-  const std::string& raw_;
+  std::string_view raw_;
   const std::string& src_;
   ParticleSet& out_;
   std::unique_ptr<GzipInflater> gz_;
@@ -168,7 +168,7 @@ class BgeoReader {
 
 }  // namespace
 
-void read_bgeo(const std::string& data, const std::string& source, ParticleSet& out)
+void read_bgeo(std::string_view data, const std::string& source, ParticleSet& out)
 {
   BgeoReader(data, source, out).parse();
 }

@@ -80,7 +80,7 @@ bool parse_field(std::string_view s, char delimiter, double& v)
 
 }  // namespace
 
-void read_xyz(const std::string& data, const std::string& src, ParticleSet& out)
+void read_xyz(std::string_view data, const std::string& src, ParticleSet& out)
 {
   if (data.size() % 12 != 0)
     fail(src, ": byte offset ", data.size() / 12 * 12, ": file size ", data.size(),
@@ -95,7 +95,7 @@ void read_xyz(const std::string& data, const std::string& src, ParticleSet& out)
   }
 }
 
-void read_csv(const std::string& data, const std::string& src, ParticleSet& out)
+void read_csv(std::string_view data, const std::string& src, ParticleSet& out)
 {
   const char* const* names = kColumnNames;
   int col[NCOLS];

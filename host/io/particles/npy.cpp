@@ -154,7 +154,7 @@ class HeaderParser {
 
 }  // namespace
 
-void read_npy(const std::string& data, const std::string& src, ParticleSet& out)
+void read_npy(std::string_view data, const std::string& src, ParticleSet& out)
 {
   if (data.size() < 10 || std::memcmp(data.data(), "\x93NUMPY", 6) != 0)
     fail(src, ": byte offset 0: not a NumPy .npy file (no '\\x93NUMPY' magic)");

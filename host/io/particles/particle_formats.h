@@ -16,13 +16,13 @@
 namespace bc::particles {
 
 // Each parses the whole file held in `data` into `out`; `source` names it in messages.
-void read_vtk(const std::string& data, const std::string& source, ParticleSet& out);
-void read_bgeo(const std::string& data, const std::string& source, ParticleSet& out);
-void read_ply(const std::string& data, const std::string& source, ParticleSet& out);
-void read_xyz(const std::string& data, const std::string& source, ParticleSet& out);
-void read_csv(const std::string& data, const std::string& source, ParticleSet& out);
-void read_vtk_xml(const std::string& data, const std::string& source, ParticleSet& out);
-void read_npy(const std::string& data, const std::string& source, ParticleSet& out);
+void read_vtk(std::string_view data, const std::string& source, ParticleSet& out);
+void read_bgeo(std::string_view data, const std::string& source, ParticleSet& out);
+void read_ply(std::string_view data, const std::string& source, ParticleSet& out);
+void read_xyz(std::string_view data, const std::string& source, ParticleSet& out);
+void read_csv(std::string_view data, const std::string& source, ParticleSet& out);
+void read_vtk_xml(std::string_view data, const std::string& source, ParticleSet& out);
+void read_npy(std::string_view data, const std::string& source, ParticleSet& out);
 
 // ---- text helpers ----------------------------------------------------------------------
 

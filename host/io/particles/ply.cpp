@@ -1,11 +1,12 @@
 // PLY particle files: element vertex, ascii / binary_little_endian / binary_big_endian (io/ply_file.h).
 #include "core/error.h"
 #include "io/particles/particle_formats.h"
+#include "io/byte_order.h"
 #include "io/ply_file.h"
 
 namespace bc::particles {
 
-void read_ply(const std::string& data, const std::string& src, ParticleSet& out)
+void read_ply(std::string_view data, const std::string& src, ParticleSet& out)
 {
   ply::Header h = ply::parse_header(data, src);
   int vi = h.find("vertex");
@@ -28,9 +29,60 @@ void read_ply(const std::string& data, const std::string& src, ParticleSet& out)
     fail(src, ": line ", v.header_line, ": element 'vertex' has some but not all of vx, vy, vz");
   check_count(src, "line " + std::to_string(v.header_line), v.count);
 
+  size_t n = v.count;
+  if (vi == 0 && h.format != ply::Format::Ascii && !v.has_lists()) {
+    // The usual particle file: binary rows of fixed size from the body's first byte. Each
+    // value is read at its offset in the row, without the generic reader's row of every
+    // property (parse_header checked that the rows fit).
+    std::vector<size_t> offset(v.properties.size());
+    size_t row_bytes = 0;
+    for (size_t k = 0; k < v.properties.size(); ++k) offset[k] = row_bytes, row_bytes += ply::type_size(v.properties[k].type);
+    const bool big = h.format == ply::Format::BinaryBigEndian;
+    bool all_float = true;  // the common case gets one branch-free load per value
+    for (const ply::Property& prop : v.properties) all_float &= prop.type == ply::Type::Float32;
+    auto value = [&](const char* row, int k) -> double {
+      const char* p = row + offset[k];
+      if (all_float) return load_bytes<float>(p, big);
+      switch (v.properties[k].type) {
+        case ply::Type::Int8: return load_bytes<int8_t>(p, big);
+        case ply::Type::UInt8: return load_bytes<uint8_t>(p, big);
+        case ply::Type::Int16: return load_bytes<int16_t>(p, big);
+        case ply::Type::UInt16: return load_bytes<uint16_t>(p, big);
+        case ply::Type::Int32: return load_bytes<int32_t>(p, big);
+        case ply::Type::UInt32: return load_bytes<uint32_t>(p, big);
+        case ply::Type::Float32: return load_bytes<float>(p, big);
+        case ply::Type::Float64: return load_bytes<double>(p, big);
+        case ply::Type::None: break;
+      }
+      return 0;
+    };
+    out.positions.reserve(n);
+    if (r >= 0) out.radius.reserve(n);
+    if (s >= 0) out.strength.reserve(n);
+    if (vx >= 0) out.velocity.reserve(n);
+    const char* base = data.data() + h.body_offset;
+    for (size_t i = 0; i < n; ++i) {
+      const char* row = base + i * row_bytes;
+      auto where = [&] { return "byte offset " + std::to_string(h.body_offset + i * row_bytes); };
+      glm::dvec3 pos(value(row, x), value(row, y), value(row, z));
+      check_position(src, i, pos, where);
+      out.positions.push_back(pos);
+      if (r >= 0) {
+        double radius = value(row, r);
+        check_radius(src, i, radius, where);
+        out.radius.push_back(radius);
+      }
+      if (s >= 0) {
+        double strength = value(row, s);
+        check_strength(src, i, strength, where);
+        out.strength.push_back(strength);
+      }
+      if (vx >= 0) out.velocity.push_back({value(row, vx), value(row, vy), value(row, vz)});
+    }
+    return;
+  }
   ply::BodyReader body(data, h, src);
   for (int e = 0; e < vi; ++e) body.skip_rows(h.elements[e], h.elements[e].count);
-  size_t n = v.count;
   out.positions.resize(n);
   if (r >= 0) out.radius.resize(n);
   if (s >= 0) out.strength.resize(n);

@@ -30,7 +30,7 @@ VType vtk_type(std::string_view name)
 
 class VtkReader {
  public:
-  VtkReader(const std::string& data, const std::string& source, ParticleSet& out)
+  VtkReader(std::string_view data, const std::string& source, ParticleSet& out)
       : d_(data), src_(source), out_(out)
   {
   }
@@ -340,7 +340,7 @@ class VtkReader {
 
   enum class Section { None, PointData, CellData };
 
-  const std::string& d_;
+  std::string_view d_;
   const std::string& src_;
   ParticleSet& out_;
   size_t pos_ = 0;
@@ -354,7 +354,7 @@ class VtkReader {
 
 }  // namespace
 
-void read_vtk(const std::string& data, const std::string& source, ParticleSet& out)
+void read_vtk(std::string_view data, const std::string& source, ParticleSet& out)
 {
   VtkReader(data, source, out).parse();
 }

@@ -230,7 +230,7 @@ class ByteStream {
 
 class VtkXmlReader {
  public:
-  VtkXmlReader(const std::string& data, const std::string& source, ParticleSet& out) : d_(data), src_(source), out_(out) {}
+  VtkXmlReader(std::string_view data, const std::string& source, ParticleSet& out) : d_(data), src_(source), out_(out) {}
 
   void parse()
   {
@@ -695,7 +695,7 @@ class VtkXmlReader {
     lacks(out_.velocity.size(), "velocity");
   }
 
-  const std::string& d_;
+  std::string_view d_;
   const std::string& src_;
   ParticleSet& out_;
   size_t pos_ = 0;
@@ -716,7 +716,7 @@ class VtkXmlReader {
 
 }  // namespace
 
-void read_vtk_xml(const std::string& data, const std::string& source, ParticleSet& out)
+void read_vtk_xml(std::string_view data, const std::string& source, ParticleSet& out)
 {
   VtkXmlReader(data, source, out).parse();
 }
