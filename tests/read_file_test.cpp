@@ -103,5 +103,25 @@ TEST(MappedFile, LargeFilesAreMappedSmallOnesReadWithTheSameBytesAndMessages)
   EXPECT_NE(message(d / "big.bin", 1000).find("exceeds the limit of 1000 bytes"), std::string::npos);
 }
 
+// A file truncated by another program while it is mapped: SIGBUS on the next read of the lost
+// pages, which ends the process with a message and status 1 instead of a crash.
+TEST(MappedFileDeathTest, ATruncatedMappedFileEndsTheProcessWithAMessage)
+{
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  fs::path d = fresh_dir("mapped_truncated");
+  fs::path f = d / "frame.bin";
+  std::ofstream(f, std::ios::binary) << std::string(2 * MappedFile::kMinMappedBytes, 'x');
+  EXPECT_EXIT(
+      {
+        MappedFile m(f.string(), "particle file");
+        if (!m.mapped()) std::exit(3);
+        fs::resize_file(f, 0);
+        volatile char last = m.bytes()[m.bytes().size() - 1];
+        (void)last;
+        std::exit(0);
+      },
+      ::testing::ExitedWithCode(1), "a mapped input file was truncated while it was read");
+}
+
 }  // namespace
 }  // namespace bc::test
