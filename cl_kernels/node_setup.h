@@ -18,22 +18,27 @@ BC_FN real solo_fraction(BC_CONSTANT const RenderParams* p, real strength, real 
   return sqrt(BC_REAL(0.5) * (lo + hi));
 }
 
-/* strength_hull = (s, hull, solo, 1/R^2) of a node of support radius R and strength s.
+/* The hull's radius over the support's, given the solo fraction at T (solo_fraction(p, s, T)).
  * overlap: in sum mode, how many positive nodes' supports meet this one's (itself included),
  * or 0 when not counted. Where F >= T, the largest term s_j k_j of the n nodes reaching x is at
  * least T / n, and all n supports meet node j's, so n <= overlap_j: x lies inside node j's
- * solo radius for the level T / overlap_j. That is the hull; uncounted, the whole support. */
+ * solo radius for the level T / overlap_j. That is the hull; uncounted, the whole support.
+ * In ratio mode F is at most the largest K, so the hull is the solo sphere. */
+BC_FN real hull_fraction(BC_CONSTANT const RenderParams* p, real strength, real overlap, real solo_at_threshold)
+{
+  if (BC_MODE_OF(p) != BC_MODE_SUM) return solo_at_threshold;
+  if (!(strength > 0)) return 0;
+  if (overlap >= 1) return solo_fraction(p, strength, (real)p->threshold / overlap);
+  return 1;
+}
+
+/* strength_hull = (s, hull, solo, 1/R^2) of a node of support radius R and strength s. */
 BC_FN void node_strength_hull(BC_CONSTANT const RenderParams* p, real radius, real strength, real overlap, real* out)
 {
-  real solo = radius * solo_fraction(p, strength, (real)p->threshold);
-  real hull = solo;
-  if (BC_MODE_OF(p) == BC_MODE_SUM) {
-    if (!(strength > 0)) hull = 0;
-    else if (overlap >= 1) hull = radius * solo_fraction(p, strength, (real)p->threshold / overlap);
-    else hull = radius;
-  }
+  real solo_at_threshold = solo_fraction(p, strength, (real)p->threshold);
   out[0] = strength;
-  out[1] = hull * BC_REAL(1.000001); /* rounding must not cut a surface that touches its hull */
-  out[2] = solo;
+  out[1] = radius * hull_fraction(p, strength, overlap, solo_at_threshold) *
+           BC_REAL(1.000001); /* rounding must not cut a surface that touches its hull */
+  out[2] = radius * solo_at_threshold;
   out[3] = 1 / (radius * radius);
 }

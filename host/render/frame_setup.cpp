@@ -21,15 +21,7 @@ Binning parse_binning_name(const std::string& name, const std::string& where)
 
 double solo_radius_fraction(const RenderParams& params, double strength, double level)
 {
-  if (!(strength > level)) return 0;  // k <= 1, so s * k stays below the level
-  // s * k(q) decreases from s at q = 0 to 0 at q = 1: bisect in double.
-  double lo = 0, hi = 1;
-  for (int i = 0; i < 80; ++i) {
-    double mid = 0.5 * (lo + hi);
-    if (strength * cpu64::kernel_value(&params, mid) > level) lo = mid;
-    else hi = mid;
-  }
-  return std::sqrt(0.5 * (lo + hi));
+  return cpu64::solo_fraction(&params, strength, level);  // node_setup.h, in double
 }
 
 bool sphere_pixel_bounds(const RenderParams& p, glm::dvec3 c, double radius, int& i0, int& i1, int& j0, int& j1)
@@ -233,7 +225,7 @@ FrameSetup prepare_frame(const Scene& scene, Binning binning, NodeHulls hulls)
   // Both bisect per node, on values particle sets share: the last node's answers are reused
   // (the fraction depends on the strength only, the float fields on the float radius and strength).
   double fraction_strength = std::numeric_limits<double>::quiet_NaN(), fraction = 0;
-  double hull_fraction_strength = fraction_strength, hull_fraction_overlap = 0, hull_fraction = 1;
+  double hull_strength64 = fraction_strength, hull_overlap64 = 0, hull_fraction = 1;
   float hull_radius = std::numeric_limits<float>::quiet_NaN(), hull_strength = hull_radius, hull_overlap = 0, sh[4] = {};
   const std::vector<float> overlap = hulls == NodeHulls::OverlapCounted ? overlap_counts(scene) : std::vector<float>();
   for (size_t i = 0; i < scene.nodes.size(); ++i) {
@@ -243,19 +235,10 @@ FrameSetup prepare_frame(const Scene& scene, Binning binning, NodeHulls hulls)
       fraction_strength = n.strength, fraction = solo_radius_fraction(p, n.strength, scene.field.threshold);
     double solo = n.radius * fraction;
     const float node_overlap = overlap.empty() ? 0.0f : overlap[i];
-    double hull = solo;  // as node_strength_hull (node_setup.h), in double
-    if (scene.field.mode == BC_MODE_SUM) {
-      if (!(n.strength > 0)) {
-        hull = 0;
-      } else if (node_overlap >= 1) {
-        if (!(n.strength == hull_fraction_strength && node_overlap == hull_fraction_overlap))
-          hull_fraction_strength = n.strength, hull_fraction_overlap = node_overlap,
-          hull_fraction = solo_radius_fraction(p, n.strength, scene.field.threshold / node_overlap);
-        hull = n.radius * hull_fraction;
-      } else {
-        hull = n.radius;
-      }
-    }
+    if (!(n.strength == hull_strength64 && node_overlap == hull_overlap64))
+      hull_strength64 = n.strength, hull_overlap64 = node_overlap,
+      hull_fraction = cpu64::hull_fraction(&p, n.strength, node_overlap, fraction);
+    double hull = n.radius * hull_fraction;
     hull *= 1 + 1e-6;  // float rounding must not cut a surface that touches its hull
     fs.nodes64.push_back({{c.x, c.y, c.z, n.radius}, {n.strength, hull, solo, 1.0 / (n.radius * n.radius)}});
     // The float node's fields from the same code as the device's (node_setup.h): a frame
