@@ -7,6 +7,7 @@
 #include "fit/fit_samples.h"
 #include "fit/parallel_for.h"
 #include "fit/sphere_grid.h"
+#include "fit/union_find.h"
 
 namespace bc::fit {
 namespace {
@@ -23,13 +24,8 @@ double percentile(std::vector<double> v, double fraction)
 template <typename Position>
 void label_components(const std::vector<double>& g, const int n[3], Position position, IsoSurfacePoints& out)
 {
-  std::vector<uint32_t> parent(g.size());
-  auto root = [&](uint32_t v) {
-    while (parent[v] != v) v = parent[v] = parent[parent[v]];
-    return v;
-  };
+  UnionFind sets(g.size());
   const size_t stride[3] = {1, static_cast<size_t>(n[0]), static_cast<size_t>(n[0]) * n[1]};
-  for (size_t v = 0; v < g.size(); ++v) parent[v] = static_cast<uint32_t>(v);
   for (int k = 0; k < n[2]; ++k)
     for (int j = 0; j < n[1]; ++j)
       for (int i = 0; i < n[0]; ++i) {
@@ -37,13 +33,13 @@ void label_components(const std::vector<double>& g, const int n[3], Position pos
         if (!(g[v] > 0)) continue;
         const int coord[3] = {i, j, k};
         for (int a = 0; a < 3; ++a)
-          if (coord[a] + 1 < n[a] && g[v + stride[a]] > 0) parent[root(static_cast<uint32_t>(v + stride[a]))] = root(static_cast<uint32_t>(v));
+          if (coord[a] + 1 < n[a] && g[v + stride[a]] > 0) sets.unite(static_cast<uint32_t>(v + stride[a]), static_cast<uint32_t>(v));
       }
   std::vector<std::pair<size_t, size_t>> parts;  // (cells, first grid point), per root
   std::vector<int64_t> part_of(g.size(), -1);
   for (size_t v = 0; v < g.size(); ++v) {
     if (!(g[v] > 0)) continue;
-    uint32_t r = root(static_cast<uint32_t>(v));
+    uint32_t r = sets.root(static_cast<uint32_t>(v));
     if (part_of[r] < 0) {
       part_of[r] = static_cast<int64_t>(parts.size());
       parts.push_back({0, v});

@@ -10,6 +10,7 @@
 #include "fit/kernel_taylor.h"
 #include "fit/parallel_for.h"
 #include "fit/sphere_grid.h"
+#include "fit/union_find.h"
 #include "render/frame_setup.h"
 
 namespace bc::fit {
@@ -172,18 +173,19 @@ double largest_eigen(const glm::dmat3& m, glm::dvec3& v)
 
 namespace {
 
-// The balls' centres, in a grid for neighbour queries, and the largest radius.
+// The balls' centres, in a grid for neighbour queries (cells of `cell`; 0: the largest
+// radius), and the largest radius.
 struct BallCentres {
   std::vector<glm::dvec3> centres;
   double largest = 0;
   SphereGrid grid;
-  BallCentres(const std::vector<MedialBall>& balls, double diagonal)
+  BallCentres(const std::vector<MedialBall>& balls, double cell)
   {
     for (const MedialBall& b : balls) {
       centres.push_back(b.centre);
       largest = std::max(largest, b.radius);
     }
-    grid = SphereGrid(centres, std::vector<double>(centres.size(), 0.0), diagonal / 64);
+    grid = SphereGrid(centres, std::vector<double>(centres.size(), 0.0), cell > 0 ? cell : std::max(largest, 1e-9));
   }
 };
 
@@ -211,7 +213,7 @@ std::vector<MedialBall> spaced_balls(const std::vector<MedialBall>& balls, doubl
 
 std::vector<AxisLink> axis_links(const std::vector<MedialBall>& balls, double diagonal)
 {
-  BallCentres ball_centres(balls, diagonal);
+  BallCentres ball_centres(balls, diagonal / 64);
   const std::vector<glm::dvec3>& centres = ball_centres.centres;
   const double largest = ball_centres.largest;
   const SphereGrid& grid = ball_centres.grid;
@@ -237,7 +239,7 @@ std::vector<AxisLink> axis_links(const std::vector<MedialBall>& balls, double di
 
 std::vector<AxisLink> axis_tree(const MeshBvh& bvh, const std::vector<MedialBall>& balls, double diagonal)
 {
-  BallCentres ball_centres(balls, diagonal);
+  BallCentres ball_centres(balls, diagonal / 64);
   const std::vector<glm::dvec3>& centres = ball_centres.centres;
   const double largest = ball_centres.largest;
   const SphereGrid& grid = ball_centres.grid;
@@ -256,12 +258,7 @@ std::vector<AxisLink> axis_tree(const MeshBvh& bvh, const std::vector<MedialBall
   }
   std::sort(edges.begin(), edges.end(), [](const Edge& x, const Edge& y) { return x.length < y.length; });
   // Kruskal: the shortest links that join the balls into as many trees as the axis has parts.
-  std::vector<uint32_t> parent(balls.size());
-  for (size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<uint32_t>(i);
-  auto root = [&](uint32_t v) {
-    while (parent[v] != v) v = parent[v] = parent[parent[v]];
-    return v;
-  };
+  UnionFind sets(balls.size());
   std::vector<AxisLink> tree;
   // A link between balls that do not overlap (the shrunk balls of a faceted leg leave gaps)
   // is taken only when the segment stays inside the target, a quarter of the smaller radius
@@ -277,12 +274,11 @@ std::vector<AxisLink> axis_tree(const MeshBvh& bvh, const std::vector<MedialBall
     }
     return true;
   };
-  for (const Edge& e : edges) {
-    uint32_t ra = root(e.a), rb = root(e.b);
-    if (ra == rb || !inside(e)) continue;
-    parent[ra] = rb;
-    tree.push_back({e.a, e.b});
-  }
+  for (const Edge& e : edges)
+    if (sets.root(e.a) != sets.root(e.b) && inside(e)) {
+      sets.unite(e.a, e.b);
+      tree.push_back({e.a, e.b});
+    }
   return tree;
 }
 
@@ -454,27 +450,33 @@ double balance_radii(const FieldSettings& field, std::vector<SceneNode>& nodes, 
 
 namespace {
 
-// F at x and, per node reaching x (`reach`), dF/du with u = log R: how the field at x moves
-// when that node's radius grows.
+// Per node reaching a point: its term K and dF/du there (u = log R: how the field at the point
+// moves when that node's radius grows). Kept by the caller across points, so that the hot
+// loops allocate nothing.
+struct LogRadiusSlopes {
+  std::vector<double> term, share;
+};
+
+// F at x and the slopes of the nodes reaching x (`reach`).
 double field_and_log_radius_slopes(const FieldSettings& field, const RenderParams& params,
                                    const std::vector<SceneNode>& nodes, const std::vector<uint32_t>& reach,
-                                   glm::dvec3 x, std::vector<double>& share)
+                                   glm::dvec3 x, LogRadiusSlopes& out)
 {
   double s1 = 0, s2 = 0;
-  share.assign(reach.size(), 0);
-  std::vector<double> k_of(reach.size());
+  out.term.resize(reach.size());
+  out.share.resize(reach.size());
   for (size_t m = 0; m < reach.size(); ++m) {
     const SceneNode& n = nodes[reach[m]];
     glm::dvec3 d = x - n.centre;
     double q = glm::dot(d, d) / (n.radius * n.radius);
     double k = n.strength * cpu64::kernel_value(&params, q);
-    k_of[m] = k;
+    out.term[m] = k;
     s1 += k, s2 += k * k;
-    share[m] = -2 * n.strength * cpu64::kernel_slope(&params, q) * q;  // dK/du
+    out.share[m] = -2 * n.strength * cpu64::kernel_slope(&params, q) * q;  // dK/du
   }
   double f = field.mode == BC_MODE_RATIO ? (s1 > 0 ? s2 / s1 : 0) : s1;
   if (field.mode == BC_MODE_RATIO && s1 > 0)
-    for (size_t m = 0; m < reach.size(); ++m) share[m] *= (2 * k_of[m] - f) / s1;
+    for (size_t m = 0; m < reach.size(); ++m) out.share[m] *= (2 * out.term[m] - f) / s1;
   return f;
 }
 
@@ -509,7 +511,7 @@ RadiusCalibration calibrate_radii(const FieldSettings& field, std::vector<SceneN
   RadiusCalibration out;
   std::vector<double> request(nodes.size()), weight(nodes.size());
   std::vector<uint32_t> reach;
-  std::vector<double> share;
+  LogRadiusSlopes slopes;
   for (int sweep = 1; sweep <= max_sweeps; ++sweep) {
     std::vector<double> radii;
     std::vector<glm::dvec3> centres = node_centres(nodes, radii);
@@ -519,8 +521,9 @@ RadiusCalibration calibrate_radii(const FieldSettings& field, std::vector<SceneN
     out.unreached = 0;
     for (const SurfaceSample& s : samples.surface) {
       grid.containing(s.point, reach);
-      double f = field_and_log_radius_slopes(field, params, nodes, reach, s.point, share);
+      double f = field_and_log_radius_slopes(field, params, nodes, reach, s.point, slopes);
       double total = 0;
+      const std::vector<double>& share = slopes.share;
       for (double sh : share) total += sh;
       if (total > 1e-6 * T) {
         double step = std::clamp(-(f - T) / total, -max_request, max_request);
@@ -569,7 +572,7 @@ JoinRepair repair_axis_joins(const FieldSettings& field, std::vector<SceneNode>&
   // the axis alone would repair a break into a thread thinner than anything a user would
   // call a leg.
   std::vector<uint32_t> reach;
-  std::vector<double> share;
+  LogRadiusSlopes slopes;
   std::vector<glm::dvec3> points;
   JoinRepair out;
   {
@@ -578,7 +581,7 @@ JoinRepair repair_axis_joins(const FieldSettings& field, std::vector<SceneNode>&
     SphereGrid grid(centres, radii);
     auto field_at = [&](glm::dvec3 x) {
       grid.containing(x, reach);
-      return field_and_log_radius_slopes(field, params, nodes, reach, x, share);
+      return field_and_log_radius_slopes(field, params, nodes, reach, x, slopes);
     };
     auto link_points = [&](const AxisLink& l, std::vector<glm::dvec3>* around) {
       const MedialBall &ba = balls[l.a], &bb = balls[l.b];
@@ -614,25 +617,20 @@ JoinRepair repair_axis_joins(const FieldSettings& field, std::vector<SceneNode>&
     // The parts of the fitted solid the axis sees: good balls joined by unbroken links, or by
     // a straight segment with F >= T all along (a good ball at a box's edge, whose tree path
     // runs through the rounded-off edge, still touches the solid sideways).
-    std::vector<uint32_t> part(balls.size());
-    for (size_t b = 0; b < balls.size(); ++b) part[b] = static_cast<uint32_t>(b);
-    auto root = [&](uint32_t v) {
-      while (part[v] != v) v = part[v] = part[part[v]];
-      return v;
-    };
+    UnionFind parts(balls.size());
+    auto root = [&](uint32_t v) { return parts.root(v); };
     for (size_t e = 0; e < links.size(); ++e)
-      if (!broken[e]) part[root(links[e].a)] = root(links[e].b);
+      if (!broken[e]) parts.unite(links[e].a, links[e].b);
     {
-      std::vector<glm::dvec3> good_centres;
+      std::vector<MedialBall> good_balls;
       std::vector<uint32_t> good_index;
-      double largest = 0;
       for (size_t b = 0; b < balls.size(); ++b)
-        if (good[b]) good_centres.push_back(balls[b].centre), good_index.push_back(static_cast<uint32_t>(b)), largest = std::max(largest, balls[b].radius);
-      SphereGrid near_grid(good_centres, std::vector<double>(good_centres.size(), 0.0), std::max(largest, 1e-9));
+        if (good[b]) good_balls.push_back(balls[b]), good_index.push_back(static_cast<uint32_t>(b));
+      const BallCentres near_good(good_balls, 0);
       std::vector<uint32_t> near;
       for (size_t g = 0; g < good_index.size(); ++g) {
         const MedialBall& a = balls[good_index[g]];
-        near_grid.within(a.centre, 4 * a.radius, near);
+        near_good.grid.within(a.centre, 4 * a.radius, near);
         for (uint32_t h : near) {
           uint32_t b = good_index[h];
           if (root(b) == root(good_index[g])) continue;
@@ -640,7 +638,7 @@ JoinRepair repair_axis_joins(const FieldSettings& field, std::vector<SceneNode>&
           int n = std::clamp(static_cast<int>(std::ceil(glm::length(ab) / (0.25 * std::min(a.radius, balls[b].radius)))), 1, 64);
           bool solid = true;
           for (int k = 1; k < n && solid; ++k) solid = field_at(a.centre + ab * (static_cast<double>(k) / n)) >= field.threshold;
-          if (solid) part[root(b)] = root(good_index[g]);
+          if (solid) parts.unite(b, good_index[g]);
         }
       }
     }
@@ -663,7 +661,6 @@ JoinRepair repair_axis_joins(const FieldSettings& field, std::vector<SceneNode>&
       trees.push_back(std::move(members));
     }
     std::vector<char> repair(links.size(), 0);
-    std::vector<uint32_t> via(balls.size());
     for (const std::vector<uint32_t>& members : trees) {
       std::unordered_map<uint32_t, size_t> size_of;
       for (uint32_t v : members)
@@ -717,8 +714,9 @@ JoinRepair repair_axis_joins(const FieldSettings& field, std::vector<SceneNode>&
     size_t low = 0;
     for (const glm::dvec3& x : points) {
       grid.containing(x, reach);
-      double f = field_and_log_radius_slopes(field, params, nodes, reach, x, share);
+      double f = field_and_log_radius_slopes(field, params, nodes, reach, x, slopes);
       if (f >= goal) continue;
+      const std::vector<double>& share = slopes.share;
       ++low;
       // Only growth: the node that raises F here most takes the whole step; outside every
       // support, the nearest support grows to hold x.

@@ -5,6 +5,7 @@
 #include <unordered_map>
 
 #include "core/error.h"
+#include "fit/union_find.h"
 
 namespace bc::fit {
 namespace {
@@ -12,19 +13,14 @@ namespace {
 // Union-find over the vertices of the triangles.
 size_t surface_components(const TriangleMesh& mesh)
 {
-  std::vector<uint32_t> parent(mesh.vertices.size());
-  for (size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<uint32_t>(i);
-  auto root = [&](uint32_t v) {
-    while (parent[v] != v) v = parent[v] = parent[parent[v]];
-    return v;
-  };
+  UnionFind sets(mesh.vertices.size());
   for (const auto& t : mesh.triangles)
-    for (int k = 1; k < 3; ++k) parent[root(t[k])] = root(t[0]);
+    for (int k = 1; k < 3; ++k) sets.unite(t[k], t[0]);
   std::vector<char> used(mesh.vertices.size(), 0);
   for (const auto& t : mesh.triangles)
     for (uint32_t v : t) used[v] = 1;
   size_t count = 0;
-  for (size_t v = 0; v < parent.size(); ++v) count += used[v] && root(static_cast<uint32_t>(v)) == v;
+  for (size_t v = 0; v < used.size(); ++v) count += used[v] && sets.root(static_cast<uint32_t>(v)) == v;
   return count;
 }
 
