@@ -226,20 +226,7 @@ void BodyReader::truncated(uint64_t n, const Element& e) const
 
 double BodyReader::binary_value(Type t, size_t at) const
 {
-  const char* p = data_.data() + at;
-  const bool big = header_.format == Format::BinaryBigEndian;
-  switch (t) {
-    case Type::Int8: return load_bytes<int8_t>(p, big);
-    case Type::UInt8: return load_bytes<uint8_t>(p, big);
-    case Type::Int16: return load_bytes<int16_t>(p, big);
-    case Type::UInt16: return load_bytes<uint16_t>(p, big);
-    case Type::Int32: return load_bytes<int32_t>(p, big);
-    case Type::UInt32: return load_bytes<uint32_t>(p, big);
-    case Type::Float32: return load_bytes<float>(p, big);
-    case Type::Float64: return load_bytes<double>(p, big);
-    case Type::None: break;
-  }
-  return 0;
+  return load_value(t, data_.data() + at, header_.format == Format::BinaryBigEndian);
 }
 
 // Reads the next non-blank body line into tokens_; false at the end of the data.

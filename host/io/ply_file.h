@@ -10,12 +10,31 @@
 #include <string>
 #include <vector>
 
+#include "io/byte_order.h"
+
 namespace bc::ply {
 
 enum class Format { Ascii, BinaryLittleEndian, BinaryBigEndian };
 enum class Type { None, Int8, UInt8, Int16, UInt16, Int32, UInt32, Float32, Float64 };
 
 int type_size(Type t);  // bytes in a binary body; 0 for None
+
+// One binary value of type t at p, as a double (0 for None).
+inline double load_value(Type t, const char* p, bool big_endian)
+{
+  switch (t) {
+    case Type::Int8: return load_bytes<int8_t>(p, big_endian);
+    case Type::UInt8: return load_bytes<uint8_t>(p, big_endian);
+    case Type::Int16: return load_bytes<int16_t>(p, big_endian);
+    case Type::UInt16: return load_bytes<uint16_t>(p, big_endian);
+    case Type::Int32: return load_bytes<int32_t>(p, big_endian);
+    case Type::UInt32: return load_bytes<uint32_t>(p, big_endian);
+    case Type::Float32: return load_bytes<float>(p, big_endian);
+    case Type::Float64: return load_bytes<double>(p, big_endian);
+    case Type::None: break;
+  }
+  return 0;
+}
 const char* type_name(Type t);
 
 struct Property {
