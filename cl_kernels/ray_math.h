@@ -868,7 +868,10 @@ BC_FN real4 shade_surface(BC_CONSTANT const RenderParams* p, RayResult res, vec3
     if (ndl <= 0) continue;
     vec3r hv = L - dir;
     hv = (1 / sqrt(dot(hv, hv))) * hv;
-    real spec = (real)p->specular * pow(fmax(dot(n, hv), BC_REAL(0)), (real)p->shininess);
+    /* exp2(s log2 x), not pow: PoCL's pow works in extended precision and was a third of
+     * a small scene's kernel; the few ulp it gives up are far below an 8-bit colour step. */
+    real nh = dot(n, hv);
+    real spec = nh > 0 ? (real)p->specular * exp2((real)p->shininess * log2(nh)) : 0;
     col = col + make_vec3r(lc.x * (base.x * ndl + spec), lc.y * (base.y * ndl + spec), lc.z * (base.z * ndl + spec));
   }
   c.x = col.x;

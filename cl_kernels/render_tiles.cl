@@ -9,6 +9,7 @@ typedef Node NodeT;
 #include "ray_math.h"
 #include "node_color.h"
 #include "color_encoding.h"
+#include "pixel_counts.h"
 
 __kernel BC_RAY_KERNEL_ATTRIBUTES void render_tiles(__constant RenderParams* params,
                            __global const Node* nodes,
@@ -43,4 +44,16 @@ __kernel void pack_rgba8(__global const PixelResult* pixels, __global const floa
   float4 c = pixels[k].rgba;
   rgba8[k] = (uchar4)((uchar)srgb8_code(c.x, srgb_boundary), (uchar)srgb8_code(c.y, srgb_boundary),
                       (uchar)srgb8_code(c.z, srgb_boundary), (uchar)255);
+}
+
+/* RenderStats' counts, a row per work-item (pixel_counts.h): rows x BC_PIXEL_COUNTS sums that
+ * the host adds up, so a render whose outputs need only the 8-bit image reads no PixelResults. */
+__kernel void count_pixels(__global const PixelResult* pixels, uint width, uint height, __global ulong* row_counts)
+{
+  uint j = get_global_id(0);
+  if (j >= height) return;
+  ulong c[BC_PIXEL_COUNTS];
+  for (int a = 0; a < BC_PIXEL_COUNTS; ++a) c[a] = 0;
+  for (uint i = 0; i < width; ++i) count_pixel(pixels[(size_t)j * width + i], c);
+  for (int a = 0; a < BC_PIXEL_COUNTS; ++a) row_counts[(size_t)j * BC_PIXEL_COUNTS + a] = c[a];
 }

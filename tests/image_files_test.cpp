@@ -84,13 +84,30 @@ TEST(ImageFiles, PngHoldsTheShadedBytesOpaque)
   size_t opaque = 0;
   for (size_t k = 3; k < png.rgba.size(); k += 4) opaque += png.rgba[k] == 255;
   EXPECT_EQ(opaque, img.pixels.size()) << "the PNG shows the background: every pixel opaque";
-  // An independent reader agrees.
+  // An independent reader agrees; opaque, the file is RGB (a quarter less to compress).
   auto in = OIIO::ImageInput::open((d / "x.png").string());
   ASSERT_TRUE(in) << OIIO::geterror();
-  ASSERT_EQ(in->spec().nchannels, 4);
-  std::vector<uint8_t> bytes(png.rgba.size());
-  ASSERT_TRUE(in->read_image(0, 0, 0, 4, OIIO::TypeDesc::UINT8, bytes.data())) << in->geterror();
-  EXPECT_EQ(bytes, png.rgba);
+  ASSERT_EQ(in->spec().nchannels, 3);
+  std::vector<uint8_t> bytes(png.rgba.size() / 4 * 3), rgb;
+  ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, bytes.data())) << in->geterror();
+  for (size_t k = 0; k < png.rgba.size(); ++k)
+    if (k % 4 != 3) rgb.push_back(png.rgba[k]);
+  EXPECT_EQ(bytes, rgb);
+}
+
+TEST(ImageFiles, PngKeepsAlphaWhereSomePixelIsNotOpaque)
+{
+  fs::path d = temp_dir("image_files_png_alpha");
+  const int w = 5, h = 3;
+  std::vector<uint8_t> rgba(w * h * 4);
+  for (size_t k = 0; k < rgba.size(); ++k) rgba[k] = static_cast<uint8_t>(17 * k + 3);
+  for (size_t k = 3; k < rgba.size(); k += 4) rgba[k] = 255;
+  rgba[4 * 7 + 3] = 128;  // one pixel half transparent: the file keeps every alpha
+  write_png_rgba8((d / "a.png").string(), w, h, rgba.data());
+  auto in = OIIO::ImageInput::open((d / "a.png").string());
+  ASSERT_TRUE(in) << OIIO::geterror();
+  EXPECT_EQ(in->spec().nchannels, 4);
+  EXPECT_EQ(read_png_rgba8((d / "a.png").string()).rgba, rgba);
 }
 
 TEST(ImageFiles, ExrKeepsEveryChannelUnderEveryLosslessCompression)
@@ -318,12 +335,18 @@ TEST(ImageFiles, CompressionTableOfARender)
     expect_same_aovs(unflagged, read_exr(path), "OpenImageIO zip, no flags channel", 0.0f);
   }
   std::vector<uint8_t> bytes = rgba8_of(img);
-  for (int level : {kPngZlibLevel, 6}) {
-    std::string path = (d / ("level" + std::to_string(level) + ".png")).string();
-    Times t = fastest([&] { write_png_rgba8(path, img.width, img.height, bytes.data(), level); });
-    std::printf("  png zlib level %d %7.2f ms (CPU %7.2f ms) %9ju bytes%s\n", level, t.wall_ms, t.cpu_ms,
-                uintmax_t(fs::file_size(path)), level == kPngZlibLevel ? "  (default)" : "");
-    EXPECT_EQ(read_png_rgba8(path).rgba, bytes) << "level " << level;
+  struct PngSetting {
+    const char* name;
+    int level;
+    bool run_length;
+  };
+  for (PngSetting s : {PngSetting{"zlib level 1, run-length (default)", kPngZlibLevel, true},
+                       PngSetting{"zlib level 1, hash chains", 1, false}, PngSetting{"zlib level 6, hash chains", 6, false}}) {
+    std::string path = (d / (std::to_string(s.level) + (s.run_length ? "rle" : "") + ".png")).string();
+    Times t = fastest([&] { write_png_rgba8(path, img.width, img.height, bytes.data(), s.level, s.run_length); });
+    std::printf("  png %-36s %7.2f ms (CPU %7.2f ms) %9ju bytes\n", s.name, t.wall_ms, t.cpu_ms,
+                uintmax_t(fs::file_size(path)));
+    EXPECT_EQ(read_png_rgba8(path).rgba, bytes) << s.name;
   }
 }
 

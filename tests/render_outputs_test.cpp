@@ -26,10 +26,17 @@ std::vector<uint8_t> read_png(const std::string& path)
   auto in = OIIO::ImageInput::open(path);
   if (!in) throw std::runtime_error("cannot open " + path);
   const OIIO::ImageSpec& spec = in->spec();
-  std::vector<uint8_t> bytes(size_t(spec.width) * spec.height * spec.nchannels);
-  if (spec.nchannels != 4 || !in->read_image(0, 0, 0, 4, OIIO::TypeDesc::UINT8, bytes.data()))
-    throw std::runtime_error("cannot read " + path + " as RGBA8");
-  return bytes;
+  // An opaque render is written as RGB (io/png_file.h): its alpha is 255 throughout.
+  const int channels = spec.nchannels;
+  std::vector<uint8_t> bytes(size_t(spec.width) * spec.height * channels);
+  if ((channels != 3 && channels != 4) ||
+      !in->read_image(0, 0, 0, channels, OIIO::TypeDesc::UINT8, bytes.data()))
+    throw std::runtime_error("cannot read " + path + " as RGB8 or RGBA8");
+  if (channels == 4) return bytes;
+  std::vector<uint8_t> rgba(size_t(spec.width) * spec.height * 4, 255);
+  for (size_t k = 0; k < rgba.size() / 4; ++k)
+    for (int c = 0; c < 3; ++c) rgba[4 * k + c] = bytes[3 * k + c];
+  return rgba;
 }
 
 Scene output_scene()
@@ -80,6 +87,36 @@ TEST(RenderOutputs, Rgba8EqualsThePngBytes)
   RenderedImage none = renderer.render(prepare_frame(scene, Binning::Device), bytes_only);
   EXPECT_TRUE(none.pixels.empty());
   EXPECT_EQ(count_differences(rgba8, only), 0u);
+}
+
+// Without the pixels the device counts them (pixel_counts.h): the same figures as the host's
+// count of the pixels read back, on a frame with every kind of ray.
+TEST(RenderOutputs, DeviceCountsEqualTheHostCountOfThePixels)
+{
+  Scene scene = output_scene();
+  scene.camera.width = 96;
+  scene.camera.height = 80;  // not a multiple of the 16-pixel tile
+  DeviceRenderer renderer(runtime());
+  RenderedImage read = renderer.render(prepare_frame(scene, Binning::Device));
+  RenderStats host = summarize(read.pixels);
+  ASSERT_GT(host.newton_hits, 0u);
+  ASSERT_GT(host.interval_hits, 0u);
+  ASSERT_GT(host.fell_back, 0u);
+  ASSERT_LT(host.hits, host.rays);
+  RenderOutputs counted_there;
+  counted_there.read_pixels = false;
+  RenderStats device = renderer.render(prepare_frame(scene, Binning::Device), counted_there).stats;
+  EXPECT_EQ(device.rays, host.rays);
+  EXPECT_EQ(device.hits, host.hits);
+  EXPECT_EQ(device.newton_hits, host.newton_hits);
+  EXPECT_EQ(device.interval_hits, host.interval_hits);
+  EXPECT_EQ(device.unresolved, host.unresolved);
+  EXPECT_EQ(device.fell_back, host.fell_back);
+  EXPECT_EQ(device.streamed, host.streamed);
+  EXPECT_EQ(device.uncertified, host.uncertified);
+  EXPECT_EQ(device.mean_evaluations, host.mean_evaluations);
+  EXPECT_EQ(device.mean_iterations, host.mean_iterations);
+  EXPECT_GT(device.mean_evaluations, 0.0);
 }
 
 TEST(RenderOutputs, ImageWriteMatchesRgba8)

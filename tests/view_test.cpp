@@ -2,7 +2,6 @@
 // virtual X server) with Mesa's llvmpipe for OpenGL and PoCL for the kernels. Small windows
 // and few frames keep each run short. Skipped, with a message, only when xvfb-run is absent
 // (scripts/install-deps.sh installs it, so CI runs these).
-#include <OpenImageIO/imageio.h>
 
 #include <chrono>
 #include <cmath>
@@ -13,6 +12,7 @@
 #include <thread>
 
 #include "cli_runner.h"
+#include "io/png_file.h"
 #include "scene/scene.h"
 
 namespace bc::test {
@@ -57,19 +57,8 @@ struct Rgba8 {
 
 Rgba8 read_png(const fs::path& path)
 {
-  Rgba8 img;
-  auto in = OIIO::ImageInput::open(path.string());
-  if (!in) {
-    ADD_FAILURE() << path << ": cannot open: " << OIIO::geterror();
-    return img;
-  }
-  const OIIO::ImageSpec& spec = in->spec();
-  img.width = spec.width;
-  img.height = spec.height;
-  EXPECT_EQ(spec.nchannels, 4) << path;
-  img.px.resize(static_cast<size_t>(img.width) * img.height * 4);
-  EXPECT_TRUE(in->read_image(0, 0, 0, 4, OIIO::TypeDesc::UINT8, img.px.data())) << in->geterror();
-  return img;
+  PngImage png = read_png_rgba8(path.string());  // RGB (opaque) or RGBA, as RGBA
+  return {png.width, png.height, std::move(png.rgba)};
 }
 
 struct Difference {

@@ -205,6 +205,7 @@ int cmd_render(const std::vector<std::string>& args)
          "' has a frame number pattern: give --frames FIRST-LAST to render a sequence");
   if (!stats_json.empty()) check_output_folder(stats_json);
 
+  request.keep_pixels = false;  // written and counted, never looked at again
   RenderResult result = run_render_job(session, request, stdout);
   if (!stats_json.empty()) {
     write_file_atomically(stats_json, render_stats_json(result).dump(2) + "\n");

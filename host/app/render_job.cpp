@@ -1,5 +1,6 @@
 #include "app/render_job.h"
 
+#include <algorithm>
 #include <chrono>
 #include <string>
 
@@ -209,8 +210,17 @@ RenderResult run_render_job(RenderSession& session, const RenderRequest& q, std:
     img.stats.tile_entries = frame.bins.node_index.size();
   } else {
     DeviceRenderer& renderer = session.renderer();
+    bool png_only = side == 1 && !q.outputs.empty() &&
+                    std::all_of(q.outputs.begin(), q.outputs.end(), [](const std::string& o) { return writes_only_rgba8(o); });
+    std::vector<uint8_t> rgba8;
+    RenderOutputs outputs;
+    if (png_only) {
+      outputs.rgba8 = &rgba8;
+      outputs.read_pixels = q.keep_pixels;
+    }
     for (int r = 0; r < q.repeat; ++r) {
-      RenderedImage next = renderer.render(frame);
+      RenderedImage next = renderer.render(frame, outputs);
+      if (png_only) next.rgba8 = std::move(rgba8);
       if (r == 0 || next.stats.kernel_seconds < img.stats.kernel_seconds) img = std::move(next);
       if (r == 0) {
         result.build_options = renderer.build_options();

@@ -60,6 +60,10 @@ struct RenderRequest {
   Binning binning = Binning::Device;
   int repeat = 1;  // render this many times and keep the fastest (timing)
   int samples = 1;  // rays a pixel, s x s (app/antialiasing.h)
+  // RenderResult::image.pixels even when no output needs them (callers that look at the
+  // image). Without: a device render whose outputs are all PNG brings back only the 8-bit
+  // image and the counts, not 48 bytes a ray.
+  bool keep_pixels = true;
 };
 
 // The OpenCL device and the render kernels, made on the first device job and reused by the next.

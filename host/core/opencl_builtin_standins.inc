@@ -6,9 +6,11 @@
 // evaluated in, and after <algorithm> and <cmath>. So each namespace holds its own copies: the
 // native bench's, compiled with -march=native, are never the ones the rest of the program links.
 using std::exp;
+using std::exp2;
 using std::fabs;
 using std::floor;
 using std::fma;
+using std::log2;
 using std::pow;
 using std::sqrt;
 // fmax/fmin with C's NaN rule (the other operand), written as selects: std::fmax is a

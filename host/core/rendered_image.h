@@ -29,7 +29,10 @@ struct RenderStats {
 
 struct RenderedImage {
   int width = 0, height = 0;
-  std::vector<PixelResult> pixels;  // row-major, j from the top
+  std::vector<PixelResult> pixels;  // row-major, j from the top; empty when the render kept them on the device
+  // The shaded image as 8-bit sRGB RGBA (the PNG's bytes), when the renderer packed it on the
+  // device; empty otherwise, and then made from `pixels` where needed (core/srgb_encoding.h).
+  std::vector<uint8_t> rgba8;
   RenderStats stats;
 };
 

@@ -62,16 +62,21 @@ void check_image_output(const std::string& path)
   check_image_format(path);
 }
 
+bool writes_only_rgba8(const std::string& path) { return extension_of(path) == ".png"; }
+
 void write_image(const std::string& path, const RenderedImage& img, const ImageWriteOptions& options)
 {
   check_image_output(path);
-  if (img.pixels.size() != static_cast<size_t>(img.width) * img.height || img.pixels.empty())
-    fail(path, ": cannot write a ", img.width, "x", img.height, " image of ", img.pixels.size(), " pixels");
   std::string ext = extension_of(path);
+  const size_t pixels = static_cast<size_t>(img.width) * img.height;
+  const bool packed = ext == ".png" && img.rgba8.size() == pixels * 4 && pixels > 0;
+  if (!packed && (img.pixels.size() != pixels || img.pixels.empty()))
+    fail(path, ": cannot write a ", img.width, "x", img.height, " image of ", img.pixels.size(), " pixels");
   write_through_temporary(path, [&](const std::string& tmp) {
     if (ext == ".png") {
-      std::vector<uint8_t> bytes = rgba8_of(img);  // the one 8-bit sRGB encoding (cl_kernels/color_encoding.h)
-      write_png_rgba8(tmp, img.width, img.height, bytes.data());
+      // the one 8-bit sRGB encoding (cl_kernels/color_encoding.h), on the device or here
+      std::vector<uint8_t> bytes = packed ? std::vector<uint8_t>{} : rgba8_of(img);
+      write_png_rgba8(tmp, img.width, img.height, packed ? img.rgba8.data() : bytes.data());
     } else if (ext == ".exr") {
       write_aov_exr(tmp, img, options.exr_compression, options.miss_depth, options.camera);
     } else {

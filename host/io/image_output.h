@@ -19,7 +19,12 @@ struct ImageWriteOptions {
 // R G B A Z N.X N.Y N.Z iterations status evaluations flags (io/exr_file.h); any other extension that
 // OpenImageIO writes (.tif .jpg .bmp .hdr ...) the shaded image: 8-bit sRGB, linear float for
 // float-only formats (.hdr .pfm), with alpha (1 on hits) where the format has it.
+// A .png needs image.rgba8 or image.pixels, every other format image.pixels.
 void write_image(const std::string& path, const RenderedImage& image, const ImageWriteOptions& options = {});
+
+// The formats whose writer takes only the 8-bit image (.png): a render with only such outputs
+// need not bring its per-pixel results back from the device.
+bool writes_only_rgba8(const std::string& path);
 
 // Before a render: path's extension has a writer (other than .png and .exr this loads
 // OpenImageIO). Fails naming path and the cause.

@@ -1,6 +1,7 @@
 #include "io/png_file.h"
 
 #include <png.h>
+#include <zlib.h>
 
 #include <cerrno>
 #include <cstdio>
@@ -27,7 +28,8 @@ void record_png_error(png_structp png, png_const_charp message)
 
 void ignore_png_warning(png_structp, png_const_charp) {}
 
-bool write_png_rows(std::FILE* file, int width, int height, const uint8_t* rgba, int zlib_level, char* error)
+bool write_png_rows(std::FILE* file, int width, int height, const uint8_t* rgba, int zlib_level, bool run_length,
+                    char* error)
 {
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, error, record_png_error, ignore_png_warning);
   if (!png) return std::snprintf(error, 256, "out of memory"), false;
@@ -37,12 +39,18 @@ bool write_png_rows(std::FILE* file, int width, int height, const uint8_t* rgba,
     return false;
   }
   png_init_io(png, file);
-  png_set_IHDR(png, info, width, height, 8, PNG_COLOR_TYPE_RGB_ALPHA, PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  // An opaque image (a render shows its background) as RGB: a quarter less to compress.
+  bool opaque = true;
+  for (size_t k = 3, n = static_cast<size_t>(width) * height * 4; k < n && opaque; k += 4) opaque = rgba[k] == 255;
+  png_set_IHDR(png, info, width, height, 8, opaque ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_RGB_ALPHA,
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_set_compression_level(png, zlib_level);
+  // Run-length matches only: faster than level 1's hash chains, and smaller on filtered renders.
+  png_set_compression_strategy(png, run_length ? Z_RLE : Z_DEFAULT_STRATEGY);
   png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);  // one cheap filter, no per-row search
   png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
   png_write_info(png, info);
+  if (opaque) png_set_filler(png, 0, PNG_FILLER_AFTER);  // the rows stay RGBA: libpng drops the 4th byte
   for (int y = 0; y < height; ++y) png_write_row(png, rgba + static_cast<size_t>(y) * width * 4);
   png_write_end(png, info);
   png_destroy_write_struct(&png, &info);
@@ -79,13 +87,14 @@ bool read_png_rows(std::FILE* file, PngImage* out, char* error)
 
 }  // namespace
 
-void write_png_rgba8(const std::string& path, int width, int height, const uint8_t* rgba, int zlib_level)
+void write_png_rgba8(const std::string& path, int width, int height, const uint8_t* rgba, int zlib_level,
+                     bool run_length)
 {
   if (width <= 0 || height <= 0) fail(path, ": cannot write a ", width, "x", height, " PNG");
   std::unique_ptr<std::FILE, FileCloser> file(std::fopen(path.c_str(), "wb"));
   if (!file) fail(path, ": cannot create (", std::strerror(errno), ")");
   char error[256] = "";
-  if (!write_png_rows(file.get(), width, height, rgba, zlib_level, error)) fail(path, ": writing the PNG failed: ", error);
+  if (!write_png_rows(file.get(), width, height, rgba, zlib_level, run_length, error)) fail(path, ": writing the PNG failed: ", error);
   if (std::fflush(file.get()) != 0 || std::ferror(file.get())) fail(path, ": write error (", std::strerror(errno), ")");
   if (std::fclose(file.release()) != 0) fail(path, ": write error on close (", std::strerror(errno), ")");
 }

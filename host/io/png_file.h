@@ -6,14 +6,16 @@
 
 namespace bc {
 
-// zlib level 1 and the Sub row filter: measured fastest for rendered frames (README, "Start-up and
-// output speed"); files are a little larger than at level 6.
+// zlib level 1 with run-length matches (Z_RLE) and the Sub row filter, RGB when every alpha is
+// 255: measured fastest for rendered frames (README, "Start-up and output speed"); files are a
+// little larger than at level 6.
 constexpr int kPngZlibLevel = 1;
 
-// Writes width x height RGBA rows (row 0 the top) to path as it is (not atomically: callers
+// Writes width x height RGBA rows (row 0 the top; an RGB PNG when all are opaque) to path as it is (not atomically: callers
 // write through a temporary, io/atomic_file.h). Fails naming path and libpng's message.
+// run_length false: zlib's hash-chain matching at zlib_level (slower here; for comparison).
 void write_png_rgba8(const std::string& path, int width, int height, const uint8_t* rgba,
-                     int zlib_level = kPngZlibLevel);
+                     int zlib_level = kPngZlibLevel, bool run_length = true);
 
 struct PngImage {
   int width = 0, height = 0;

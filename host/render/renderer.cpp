@@ -11,6 +11,7 @@
 #include "core/srgb_encoding.h"
 #include "render/device_binning.h"
 #include "render/kernel_layout.h"
+#include "pixel_counts.h"
 
 namespace bc {
 namespace {
@@ -21,31 +22,35 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 // One tile-row band per dispatch keeps each kernel launch short (GPU watchdogs).
 constexpr int kTileRowsPerDispatch = 8;
 
-bool is_hit_status(uint32_t s) { return s == BC_STATUS_NEWTON || s == BC_STATUS_INTERVAL; }
+}  // namespace
+
+namespace {
+
+RenderStats stats_of_counts(const PixelCount* c, size_t rays)
+{
+  RenderStats s;
+  s.rays = rays;
+  s.hits = c[BC_COUNT_HITS];
+  s.newton_hits = c[BC_COUNT_NEWTON_HITS];
+  s.interval_hits = c[BC_COUNT_INTERVAL_HITS];
+  s.unresolved = c[BC_COUNT_UNRESOLVED];
+  s.fell_back = c[BC_COUNT_FELL_BACK];
+  s.streamed = c[BC_COUNT_STREAMED];
+  s.uncertified = c[BC_COUNT_UNCERTIFIED];
+  if (rays) {
+    s.mean_evaluations = static_cast<double>(c[BC_COUNT_EVALUATIONS]) / rays;
+    s.mean_iterations = static_cast<double>(c[BC_COUNT_ITERATIONS]) / rays;
+  }
+  return s;
+}
 
 }  // namespace
 
 RenderStats summarize(const std::vector<PixelResult>& pixels)
 {
-  RenderStats s;
-  s.rays = pixels.size();
-  double evals = 0, iters = 0;
-  for (const PixelResult& p : pixels) {
-    s.hits += is_hit_status(p.status);
-    s.newton_hits += p.status == BC_STATUS_NEWTON;
-    s.interval_hits += p.status == BC_STATUS_INTERVAL;
-    s.unresolved += p.status == BC_STATUS_UNRESOLVED;
-    s.fell_back += (p.flags & BC_FLAG_FELL_BACK) != 0;
-    s.streamed += (p.flags & BC_FLAG_STREAMED) != 0;
-    s.uncertified += (p.flags & BC_FLAG_UNCERTIFIED) != 0;
-    evals += p.field_evaluations;
-    iters += p.newton_iterations;
-  }
-  if (s.rays) {
-    s.mean_evaluations = evals / s.rays;
-    s.mean_iterations = iters / s.rays;
-  }
-  return s;
+  PixelCount c[BC_PIXEL_COUNTS] = {};
+  for (const PixelResult& p : pixels) count_pixel(p, c);
+  return stats_of_counts(c, pixels.size());
 }
 
 RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& outputs)
@@ -173,17 +178,31 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
       cl_check(clFinish(runtime_.queue()), "clFinish(display image)");
     }
   }
+  RenderStats counted;
   if (outputs.read_pixels) {
     img.pixels.resize(pixels);
     cl_check(clEnqueueReadBuffer(runtime_.queue(), out.h, CL_TRUE, 0, pixels * sizeof(PixelResult),
                                  img.pixels.data(), 0, nullptr, nullptr),
              "clEnqueueReadBuffer(pixel results)");
+    counted = summarize(img.pixels);
   } else {
-    cl_check(clFinish(runtime_.queue()), "clFinish(render)");
+    // The counts on the device: the pixels stay there.
+    ClBuffer row_counts;
+    size_t count_bytes = static_cast<size_t>(p.height) * BC_PIXEL_COUNTS * sizeof(PixelCount);
+    make_buffer(runtime_, row_counts, count_bytes, nullptr, "per-row pixel counts", smaller_image, total);
+    ClKernel count_kernel = make_kernel(program, "count_pixels");
+    set_arg(count_kernel.h, 0, out.h);
+    set_arg(count_kernel.h, 1, static_cast<cl_uint>(p.width));
+    set_arg(count_kernel.h, 2, static_cast<cl_uint>(p.height));
+    set_arg(count_kernel.h, 3, row_counts.h);
+    enqueue_1d(runtime_, count_kernel.h, static_cast<size_t>(p.height), 0, "count_pixels");
+    std::vector<PixelCount> rows(static_cast<size_t>(p.height) * BC_PIXEL_COUNTS);
+    read_buffer(runtime_, row_counts.h, count_bytes, rows.data(), "per-row pixel counts");
+    PixelCount c[BC_PIXEL_COUNTS] = {};
+    for (size_t r = 0; r < rows.size(); ++r) c[r % BC_PIXEL_COUNTS] += rows[r];
+    counted = stats_of_counts(c, pixels);
   }
   double render_seconds = seconds_since(t_render);
-  RenderStats counted = summarize(img.pixels);
-  counted.rays = pixels;
   counted.binning_seconds = stats.binning_seconds;
   counted.device_binning = stats.device_binning;
   counted.tile_entries = stats.tile_entries;
