@@ -6,6 +6,10 @@
  * host/render/srgb_encoding.cpp. No include guard: the C++ side includes it per namespace. */
 
 #define BC_SRGB8_BOUNDARIES 255
+/* The table: the code at the start of each run of 2^16 float bit patterns below 1.0. */
+#define BC_SRGB8_BUCKET_SHIFT 16
+#define BC_FLOAT_ONE_BITS 0x3f800000u
+#define BC_SRGB8_BUCKETS (BC_FLOAT_ONE_BITS >> BC_SRGB8_BUCKET_SHIFT)
 
 BC_FN uint srgb8_code(real linear, BC_GLOBAL const float* boundary)
 {
@@ -16,4 +20,17 @@ BC_FN uint srgb8_code(real linear, BC_GLOBAL const float* boundary)
     else hi = mid - 1;
   }
   return lo;
+}
+
+/* The same code by table (first_code: srgb8_code at each bucket's first float), then a step or
+ * two up the boundaries: the binary search per channel was a tenth of a default render's CPU on
+ * the host and as much again in the device's packing. bits: linear's IEEE bit pattern. */
+BC_FN uint srgb8_code_by_table(float linear, uint bits, BC_GLOBAL const unsigned char* first_code,
+                               BC_GLOBAL const float* boundary)
+{
+  /* At or above 1.0, infinities, NaNs and everything negative (sign bit): 255 or 0. */
+  if (bits >= BC_FLOAT_ONE_BITS) return linear >= 1.0f ? 255u : 0u;
+  uint code = first_code[bits >> BC_SRGB8_BUCKET_SHIFT];
+  while (code < BC_SRGB8_BOUNDARIES && boundary[code] <= linear) ++code;
+  return code;
 }

@@ -6,13 +6,16 @@
 #include "shared_types.h"
 #include "color_encoding.h"
 
-__kernel void write_display_image(__global const PixelResult* pixels, __global const float* srgb_boundary, int width,
-                                  int height, __write_only image2d_t image)
+__kernel void write_display_image(__global const PixelResult* pixels, __global const float* srgb_boundary,
+                                  __global const uchar* srgb_first_code, int width, int height,
+                                  __write_only image2d_t image)
 {
   int i = get_global_id(0), j = get_global_id(1);
   if (i >= width || j >= height) return;
   float4 c = pixels[j * width + i].rgba;
-  float4 v = (float4)((float)srgb8_code(c.x, srgb_boundary), (float)srgb8_code(c.y, srgb_boundary),
-                      (float)srgb8_code(c.z, srgb_boundary), 255.0f) / 255.0f;
+  uint4 bits = as_uint4(c);
+  float4 v = (float4)((float)srgb8_code_by_table(c.x, bits.x, srgb_first_code, srgb_boundary),
+                      (float)srgb8_code_by_table(c.y, bits.y, srgb_first_code, srgb_boundary),
+                      (float)srgb8_code_by_table(c.z, bits.z, srgb_first_code, srgb_boundary), 255.0f) / 255.0f;
   write_imagef(image, (int2)(i, j), v);
 }

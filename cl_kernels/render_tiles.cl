@@ -36,14 +36,16 @@ __kernel BC_RAY_KERNEL_ATTRIBUTES void render_tiles(__constant RenderParams* par
 }
 
 /* The shaded colour as 8-bit sRGB RGBA, opaque, in pixel order: the bytes of the PNG. */
-__kernel void pack_rgba8(__global const PixelResult* pixels, __global const float* srgb_boundary, uint count,
-                         __global uchar4* rgba8)
+__kernel void pack_rgba8(__global const PixelResult* pixels, __global const float* srgb_boundary,
+                         __global const uchar* srgb_first_code, uint count, __global uchar4* rgba8)
 {
   uint k = get_global_id(0);
   if (k >= count) return;
   float4 c = pixels[k].rgba;
-  rgba8[k] = (uchar4)((uchar)srgb8_code(c.x, srgb_boundary), (uchar)srgb8_code(c.y, srgb_boundary),
-                      (uchar)srgb8_code(c.z, srgb_boundary), (uchar)255);
+  uint4 bits = as_uint4(c);
+  rgba8[k] = (uchar4)((uchar)srgb8_code_by_table(c.x, bits.x, srgb_first_code, srgb_boundary),
+                      (uchar)srgb8_code_by_table(c.y, bits.y, srgb_first_code, srgb_boundary),
+                      (uchar)srgb8_code_by_table(c.z, bits.z, srgb_first_code, srgb_boundary), (uchar)255);
 }
 
 /* RenderStats' counts, a row per work-item (pixel_counts.h): rows x BC_PIXEL_COUNTS sums that

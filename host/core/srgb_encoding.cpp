@@ -30,7 +30,7 @@ const Srgb8Table& srgb8_table()
     Srgb8Table t{};
     t.boundary = srgb8_boundaries().data();
     for (uint32_t b = 0; b < t.first_code.size(); ++b) {
-      uint32_t bits = b << kSrgb8BucketShift;
+      uint32_t bits = b << BC_SRGB8_BUCKET_SHIFT;
       float first;
       std::memcpy(&first, &bits, sizeof first);
       t.first_code[b] = static_cast<uint8_t>(cpu32::srgb8_code(first, t.boundary));

@@ -148,17 +148,21 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
   img.width = p.width;
   img.height = p.height;
   if (outputs.rgba8 || outputs.gl_image) {
-    ClBuffer boundary;
-    const auto& table = srgb8_boundaries();
-    make_buffer(runtime_, boundary, sizeof table, table.data(), "sRGB code boundaries", "(a fixed size)", total);
+    ClBuffer boundary, first_code;
+    const Srgb8Table& table = srgb8_table();
+    make_buffer(runtime_, boundary, BC_SRGB8_BOUNDARIES * sizeof(float), table.boundary, "sRGB code boundaries",
+                "(a fixed size)", total);
+    make_buffer(runtime_, first_code, table.first_code.size(), table.first_code.data(), "sRGB code table",
+                "(a fixed size)", total);
     if (outputs.rgba8) {
       ClBuffer packed;
       make_buffer(runtime_, packed, pixels * 4, nullptr, "8-bit RGBA image", smaller_image, total);
       ClKernel pack = make_kernel(program, "pack_rgba8");
       set_arg(pack.h, 0, out.h);
       set_arg(pack.h, 1, boundary.h);
-      set_arg(pack.h, 2, static_cast<cl_uint>(pixels));
-      set_arg(pack.h, 3, packed.h);
+      set_arg(pack.h, 2, first_code.h);
+      set_arg(pack.h, 3, static_cast<cl_uint>(pixels));
+      set_arg(pack.h, 4, packed.h);
       enqueue_1d(runtime_, pack.h, pixels, 0, "pack_rgba8");
       outputs.rgba8->resize(pixels * 4);
       cl_check(clEnqueueReadBuffer(runtime_.queue(), packed.h, CL_TRUE, 0, pixels * 4, outputs.rgba8->data(), 0,
@@ -169,9 +173,10 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
       ClKernel write = make_kernel(runtime_.program("display_image.cl", {}), "write_display_image");
       set_arg(write.h, 0, out.h);
       set_arg(write.h, 1, boundary.h);
-      set_arg(write.h, 2, static_cast<cl_int>(p.width));
-      set_arg(write.h, 3, static_cast<cl_int>(p.height));
-      set_arg(write.h, 4, outputs.gl_image);
+      set_arg(write.h, 2, first_code.h);
+      set_arg(write.h, 3, static_cast<cl_int>(p.width));
+      set_arg(write.h, 4, static_cast<cl_int>(p.height));
+      set_arg(write.h, 5, outputs.gl_image);
       size_t global[2] = {static_cast<size_t>(p.width), static_cast<size_t>(p.height)};
       cl_check(clEnqueueNDRangeKernel(runtime_.queue(), write.h, 2, nullptr, global, nullptr, 0, nullptr, nullptr),
                "clEnqueueNDRangeKernel(write_display_image)");
