@@ -417,46 +417,50 @@ BC_FN void accum_bound(BC_CONSTANT const RenderParams* p, BoundRounding br, RayN
 BC_FN void bound_cache_values(BC_CONSTANT const RenderParams* p, BoundRounding br, const RaySet* rs, real ta,
                               real tb, real* acc)
 {
-  real lane[BC_BOUND_SUMS][BC_LANES];
-  for (int a = 0; a < BC_BOUND_SUMS; ++a)
-    for (int l = 0; l < BC_LANES; ++l) lane[a][l] = 0;
   int full = rs->count - rs->count % BC_LANES;
-  for (int base = 0; base < full; base += BC_LANES)
-    for (int l = 0; l < BC_LANES; ++l) {
-      RayNode r = ray_cached(rs, base + l);
-      real d_near = clamp(r.b, ta, tb) - r.b;
-      real d_far = fmax(fabs(ta - r.b), fabs(tb - r.b));
-      real qmin = d_near * d_near * r.inv_r2 + r.hq;
-      real qmax = d_far * d_far * r.inv_r2 + r.hq;
-      real k_near, k_far, s_near, s_far;
-      kernel_value_slope_masked(p, qmin, &k_near, &s_near);
-      kernel_value_slope_masked(p, qmax, &k_far, &s_far);
-      k_near *= r.s, k_far *= r.s, s_near *= r.s, s_far *= r.s;
-      real klo = fmin(k_near, k_far), khi = fmax(k_near, k_far);
-      Interval slope, dq;
-      slope.lo = fmin(s_near, s_far);
-      slope.hi = fmax(s_near, s_far);
-      dq.lo = 2 * (ta - r.b) * r.inv_r2;
-      dq.hi = 2 * (tb - r.b) * r.inv_r2;
-      Interval d = interval_mul(slope, dq);
-      real weight = (support_may_reach(qmin) ? (real)1 : (real)0) * fabs(r.s);
-      lane[0][l] += klo;
-      lane[1][l] += khi;
-      if (BC_MODE_OF(p) == BC_MODE_RATIO) {
-        lane[2][l] += klo * klo;
-        lane[3][l] += khi * khi;
-        lane[4][l] = fmax(lane[4][l], khi);
-        lane[9][l] += weight * khi;
-      }
-      lane[5][l] += d.lo;
-      lane[6][l] += d.hi;
-      lane[7][l] += weight;
-      lane[8][l] += weight * fmax(fabs(dq.lo), fabs(dq.hi));
-    }
-  for (int l = 0; l < BC_LANES; ++l) {
+  /* Caches shorter than the lanes (a few nodes a ray) skip the lanes' setup and reduction,
+   * which cost more than their nodes did. */
+  if (full > 0) {
+    real lane[BC_BOUND_SUMS][BC_LANES];
     for (int a = 0; a < BC_BOUND_SUMS; ++a)
-      if (a != 4) acc[a] += lane[a][l];
-    acc[4] = fmax(acc[4], lane[4][l]);
+      for (int l = 0; l < BC_LANES; ++l) lane[a][l] = 0;
+    for (int base = 0; base < full; base += BC_LANES)
+      for (int l = 0; l < BC_LANES; ++l) {
+        RayNode r = ray_cached(rs, base + l);
+        real d_near = clamp(r.b, ta, tb) - r.b;
+        real d_far = fmax(fabs(ta - r.b), fabs(tb - r.b));
+        real qmin = d_near * d_near * r.inv_r2 + r.hq;
+        real qmax = d_far * d_far * r.inv_r2 + r.hq;
+        real k_near, k_far, s_near, s_far;
+        kernel_value_slope_masked(p, qmin, &k_near, &s_near);
+        kernel_value_slope_masked(p, qmax, &k_far, &s_far);
+        k_near *= r.s, k_far *= r.s, s_near *= r.s, s_far *= r.s;
+        real klo = fmin(k_near, k_far), khi = fmax(k_near, k_far);
+        Interval slope, dq;
+        slope.lo = fmin(s_near, s_far);
+        slope.hi = fmax(s_near, s_far);
+        dq.lo = 2 * (ta - r.b) * r.inv_r2;
+        dq.hi = 2 * (tb - r.b) * r.inv_r2;
+        Interval d = interval_mul(slope, dq);
+        real weight = (support_may_reach(qmin) ? (real)1 : (real)0) * fabs(r.s);
+        lane[0][l] += klo;
+        lane[1][l] += khi;
+        if (BC_MODE_OF(p) == BC_MODE_RATIO) {
+          lane[2][l] += klo * klo;
+          lane[3][l] += khi * khi;
+          lane[4][l] = fmax(lane[4][l], khi);
+          lane[9][l] += weight * khi;
+        }
+        lane[5][l] += d.lo;
+        lane[6][l] += d.hi;
+        lane[7][l] += weight;
+        lane[8][l] += weight * fmax(fabs(dq.lo), fabs(dq.hi));
+      }
+    for (int l = 0; l < BC_LANES; ++l) {
+      for (int a = 0; a < BC_BOUND_SUMS; ++a)
+        if (a != 4) acc[a] += lane[a][l];
+      acc[4] = fmax(acc[4], lane[4][l]);
+    }
   }
   for (int i = full; i < rs->count; ++i) accum_bound(p, br, ray_cached(rs, i), ta, tb, 0, 0, acc);
 }
