@@ -19,8 +19,13 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// One tile-row band per dispatch keeps each kernel launch short (GPU watchdogs).
-constexpr int kTileRowsPerDispatch = 8;
+// One tile-row band per dispatch keeps each kernel launch short (GPU watchdogs). A CPU has no
+// watchdog: one dispatch, and PoCL then builds one work-group function instead of two (its
+// binaries differ for a zero and a nonzero global offset), 5 ms of a small render.
+int tile_rows_per_dispatch(const DeviceInfo& device, int tiles_y)
+{
+  return device.type == "CPU" ? std::max(tiles_y, 1) : 8;
+}
 
 }  // namespace
 
@@ -134,8 +139,9 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
   for (cl_uint a = 0; a < 6; ++a) set_arg(kernel.h, a, args[a]);
   size_t ts = static_cast<size_t>(p.tile_size);
   bool tile_groups = ts * ts <= runtime_.max_work_group_size();
-  for (int row = 0; row < p.tiles_y; row += kTileRowsPerDispatch) {
-    int rows = std::min(kTileRowsPerDispatch, p.tiles_y - row);
+  const int band = tile_rows_per_dispatch(runtime_.device_info(), p.tiles_y);
+  for (int row = 0; row < p.tiles_y; row += band) {
+    int rows = std::min(band, p.tiles_y - row);
     size_t offset[2] = {0, static_cast<size_t>(row) * ts};
     size_t global[2] = {static_cast<size_t>(p.tiles_x) * ts, static_cast<size_t>(rows) * ts};
     size_t local[2] = {ts, ts};  // a work-group is a tile: its work-items share one node list
