@@ -49,6 +49,10 @@ typedef struct {
   BC_GLOBAL const uint* list;     /* the tile's node indices */
   uint list_count;
   uint evaluations;
+#ifdef BC_TILE_STAGING
+  TileStage stage;                /* the work-group's local copy of the list (tile_stage.h) */
+  int staged;                     /* 1: the gather and the entry scan read the stage */
+#endif
 } RaySet;
 
 BC_FN RayNode ray_cached(const RaySet* rs, int i)
@@ -83,21 +87,26 @@ BC_FN vec3r node_centre(BC_GLOBAL const NodeT* n)
   return make_vec3r(n->centre_radius.x, n->centre_radius.y, n->centre_radius.z);
 }
 
-/* The node as seen by the ray, t measured from origin_t; 0 when the ray misses its support. */
-BC_FN int ray_node_make(BC_GLOBAL const NodeT* n, vec3r dir, real origin_t, RayNode* out, real* h_out)
+/* The node (centre c, support radius r, 1/R^2, strength s) as seen by the ray, t measured from
+ * origin_t; 0 when the ray misses its support. */
+BC_FN int ray_node_along(vec3r c, real r, real inv_r2, real s, vec3r dir, real origin_t, RayNode* out, real* h_out)
 {
-  vec3r c = node_centre(n);
   real b = dot(c, dir);
   vec3r perp = c - b * dir; /* direct, not |c|^2 - b^2, which cancels for far nodes */
   real h = dot(perp, perp);
-  real r = n->centre_radius.w;
   if (h >= r * r) return 0;
   out->b = b - origin_t;
-  out->inv_r2 = n->strength_hull.w;
-  out->hq = h * n->strength_hull.w;
-  out->s = n->strength_hull.x;
+  out->inv_r2 = inv_r2;
+  out->hq = h * inv_r2;
+  out->s = s;
   *h_out = h;
   return 1;
+}
+
+BC_FN int ray_node_make(BC_GLOBAL const NodeT* n, vec3r dir, real origin_t, RayNode* out, real* h_out)
+{
+  return ray_node_along(node_centre(n), n->centre_radius.w, n->strength_hull.w, n->strength_hull.x, dir, origin_t,
+                        out, h_out);
 }
 
 BC_FN int field_sign(real g) { return g > 0 ? 1 : -1; } /* inside iff F > T */
@@ -552,85 +561,27 @@ BC_FN real t_resolution(real t) { return 4 * BC_REAL_EPS * fabs(t); }
 #define BC_RF_NAME(x) x
 #include "root_finders.inc"
 
-/* Gathers the nodes whose support meets [w0, w1] into the cache; returns how many it saw,
- * more than the capacity when some did not fit. *overflow_begin is the earliest support
- * entry among those: the cache holds every node that meets [w0, *overflow_begin]. */
-BC_FN int ray_gather(RaySet* rs, real w0, real w1, real* hull_begin, real* hull_end, real* overflow_begin)
-{
-  int n = 0;
-  real hb = BC_REAL_MAX, he = -BC_REAL_MAX, ob = BC_REAL_MAX;
-  for (uint i = 0; i < rs->list_count; ++i) {
-    BC_GLOBAL const NodeT* node = &rs->nodes[rs->list[i]];
-    if (n >= BC_RAY_CAPACITY) {
-      /* Tile lists run front to back by the depth where each support begins, and a point
-       * at depth z along the view axis lies at t >= z on the ray: once the cache is full,
-       * a node that begins beyond the overflow point, and every node after it, is not needed. */
-      real key = dot(node_centre(node), rs->forward) - node->centre_radius.w; /* from the camera */
-      if (key > 0 && key - rs->origin_t > ob + BC_REAL(1e-5) * (fabs(ob) + rs->origin_t + node->centre_radius.w))
-        break;
-    }
-    RayNode r;
-    real h;
-    if (!ray_node_make(node, rs->dir, rs->origin_t, &r, &h)) continue;
-    real r2 = node->centre_radius.w * node->centre_radius.w;
-    real reach = sqrt(r2 - h);
-    if (r.b + reach < w0 || r.b - reach > w1) continue;
-    real hull = node->strength_hull.y, solo = node->strength_hull.z;
-    real hin = BC_REAL_MAX, hout = BC_REAL_MAX, guess = r.b;
-    if (h < hull * hull) {
-      real hh = sqrt(hull * hull - h);
-      hin = r.b - hh;
-      hout = r.b + hh;
-      hb = fmin(hb, hin);
-      he = fmax(he, hout);
-    }
-    if (h < solo * solo) guess = r.b - sqrt(solo * solo - h);
-    if (n < BC_RAY_CAPACITY) {
-      ray_cache_put(rs, n, r);
-      rs->hull_in[n] = hin;
-      rs->hull_out[n] = hout;
-      rs->guess[n] = guess;
-      rs->node[n] = rs->list[i];
-    } else {
-      ob = fmin(ob, r.b - reach);
-    }
-    ++n;
-  }
-  *overflow_begin = ob;
-  rs->count = n < BC_RAY_CAPACITY ? n : BC_RAY_CAPACITY;
-  *hull_begin = hb;
-  *hull_end = he;
-  /* insertion sort by hull entry: caches are short, and mostly sorted already */
-  for (int i = 0; i < rs->count; ++i) {
-    int k = i;
-    real key = rs->hull_in[i];
-    while (k > 0 && rs->hull_in[rs->order[k - 1]] > key) {
-      rs->order[k] = rs->order[k - 1];
-      --k;
-    }
-    rs->order[k] = i;
-  }
-  return n;
-}
-
-/* Where the ray enters the first support it meets (t from the camera), BC_REAL_MAX when it
- * meets none. Tile lists run front to back by the depth where each support begins, and a
- * point at depth z > 0 lies at t >= z on the ray, so the scan stops at the first node that
- * begins beyond the best entry so far. */
-BC_FN real ray_entry(const RaySet* rs)
-{
-  real best = BC_REAL_MAX;
-  for (uint i = 0; i < rs->list_count; ++i) {
-    BC_GLOBAL const NodeT* node = &rs->nodes[rs->list[i]];
-    real key = dot(node_centre(node), rs->forward) - node->centre_radius.w;
-    if (key > 0 && key > best) break;
-    RayNode r;
-    real h;
-    if (!ray_node_make(node, rs->dir, 0, &r, &h)) continue;
-    best = fmin(best, r.b - sqrt(node->centre_radius.w * node->centre_radius.w - h));
-  }
-  return best;
-}
+/* ray_gather and ray_entry over the tile list in global memory (tile_scan.inc), and where the
+ * work-group staged it (tile_stage.h), over the staged copy. */
+#define BC_TS_NAME(x) x
+#define BC_TS_NODE(rs, i) ((rs)->nodes[(rs)->list[i]])
+#define BC_TS_KEY(rs, i) (dot(node_centre(&BC_TS_NODE(rs, i)), (rs)->forward) - BC_TS_NODE(rs, i).centre_radius.w)
+#define BC_TS_INDEX(rs, i) ((rs)->list[i])
+#include "tile_scan.inc"
+#ifdef BC_TILE_STAGING
+#define BC_TS_NAME(x) x##_staged
+#define BC_TS_NODE(rs, i) ((rs)->stage.nodes[i])
+#define BC_TS_KEY(rs, i) ((rs)->stage.key[i])
+#define BC_TS_INDEX(rs, i) ((rs)->stage.index[i])
+#include "tile_scan.inc"
+/* The stage holds the whole list, or the tile reads the global one: a choice per tile, the same
+ * for the whole work-group. */
+#define BC_RAY_GATHER(rs, ...) ((rs)->staged ? ray_gather_staged(rs, __VA_ARGS__) : ray_gather(rs, __VA_ARGS__))
+#define BC_RAY_ENTRY(rs) ((rs)->staged ? ray_entry_staged(rs) : ray_entry(rs))
+#else
+#define BC_RAY_GATHER ray_gather
+#define BC_RAY_ENTRY ray_entry
+#endif
 
 /* One span cluster [A, B] with sign s0 at A. Returns the search result and the root. */
 BC_FN int solve_cluster(BC_CONSTANT const RenderParams* p, RaySet* rs, int first, int last, real A,
@@ -774,23 +725,35 @@ BC_FN RayResult ray_result_miss(void)
   return res;
 }
 
-/* The first sign change of F - T along t·dir, t > 0, over the tile's nodes. */
-BC_FN RayResult trace_ray(BC_CONSTANT const RenderParams* p, BC_GLOBAL const NodeT* nodes,
-                          BC_GLOBAL const uint* list, uint list_count, vec3r dir)
+/* The ray's state before its trace: no node cached yet. */
+BC_FN void ray_set_begin(BC_CONSTANT const RenderParams* p, BC_GLOBAL const NodeT* nodes, BC_GLOBAL const uint* list,
+                         uint list_count, vec3r dir, RaySet* rs)
+{
+  rs->dir = dir;
+  rs->forward = make_vec3r(p->forward.x, p->forward.y, p->forward.z);
+  rs->nodes = nodes;
+  rs->list = list;
+  rs->list_count = list_count;
+  rs->evaluations = 0;
+  rs->origin_t = 0;
+#ifdef BC_TILE_STAGING
+  rs->staged = 0;
+#endif
+}
+
+/* The first sign change of F - T along rs->dir, t > 0, over the tile's nodes (rs from
+ * ray_set_begin). */
+BC_FN RayResult trace_ray_set(BC_CONSTANT const RenderParams* p, RaySet* rs)
 {
   RayResult res = ray_result_miss();
-  RaySet rs;
-  rs.dir = dir;
-  rs.forward = make_vec3r(p->forward.x, p->forward.y, p->forward.z);
-  rs.nodes = nodes;
-  rs.list = list;
-  rs.list_count = list_count;
-  rs.evaluations = 0;
-  rs.origin_t = 0;
-  real entry = ray_entry(&rs);
+  vec3r dir = rs->dir;
+  BC_GLOBAL const NodeT* nodes = rs->nodes;
+  BC_GLOBAL const uint* list = rs->list;
+  uint list_count = rs->list_count;
+  real entry = BC_RAY_ENTRY(rs);
   if (entry == BC_REAL_MAX) return res; /* no support on this ray */
   /* A hair before the entry, so that rounding in the rebased positions cannot cut it off. */
-  if (entry > 0) rs.origin_t = entry - 4 * BC_REAL_EPS * entry;
+  if (entry > 0) rs->origin_t = entry - 4 * BC_REAL_EPS * entry;
 
   /* Windows front to back. Each gather caches the nodes that meet the ray from w0 on, up to
    * the capacity; the window ends where the first node that did not fit begins, so the
@@ -800,12 +763,12 @@ BC_FN RayResult trace_ray(BC_CONSTANT const RenderParams* p, BC_GLOBAL const Nod
   int sign = -1, r = BC_SEARCH_NONE;
   for (int window = 0;; ++window) {
     real hb, he, overflow;
-    int n = ray_gather(&rs, w0, BC_REAL_MAX, &hb, &he, &overflow);
+    int n = BC_RAY_GATHER(rs, w0, BC_REAL_MAX, &hb, &he, &overflow);
     int more = n > BC_RAY_CAPACITY;
-    rs.streaming = 0;
+    rs->streaming = 0;
     real w1 = more ? overflow : he;
     if (more && !(w1 > w0)) {
-      rs.streaming = 1;
+      rs->streaming = 1;
       res.flags |= BC_FLAG_STREAMED;
       w1 = -BC_REAL_MAX; /* clusters are unknown: search to the last hull exit */
       for (uint i = 0; i < list_count; ++i) {
@@ -813,7 +776,7 @@ BC_FN RayResult trace_ray(BC_CONSTANT const RenderParams* p, BC_GLOBAL const Nod
         real b = dot(node_centre(nd), dir), hull = nd->strength_hull.y;
         vec3r perp = node_centre(nd) - b * dir;
         real h = dot(perp, perp);
-        if (h < hull * hull) w1 = fmax(w1, (b - rs.origin_t) + sqrt(hull * hull - h));
+        if (h < hull * hull) w1 = fmax(w1, (b - rs->origin_t) + sqrt(hull * hull - h));
       }
       more = 0;
     }
@@ -823,26 +786,35 @@ BC_FN RayResult trace_ray(BC_CONSTANT const RenderParams* p, BC_GLOBAL const Nod
       if (!more && (n == 0 || !(he > 0))) break;
       if (hb <= 0) { /* the camera sits in a hull: is it inside the surface? */
         real g, dg;
-        field_at(p, &rs, 0, &g, &dg);
+        field_at(p, rs, 0, &g, &dg);
         sign = field_sign(g);
       }
     }
     if (w1 > w0) {
-      r = solve_window(p, &rs, w0, w1, &sign, &res, &root);
+      r = solve_window(p, rs, w0, w1, &sign, &res, &root);
       if (r != BC_SEARCH_NONE) break;
     }
     if (!more) break;
     w0 = w1;
   }
-  res.evaluations = rs.evaluations;
+  res.evaluations = rs->evaluations;
   if (r == BC_SEARCH_FOUND) {
     /* The node records take dir as unit: b = c.dir puts a node (1 + excess) times as far
      * along the ray as it is, and every t with it. */
-    real t = rs.origin_t + root;
+    real t = rs->origin_t + root;
     res.t = t - t * ray_length_excess(dir);
-    res.normal = field_normal(p, &rs, root);
+    res.normal = field_normal(p, rs, root);
   }
   return res;
+}
+
+/* The first sign change of F - T along t·dir, t > 0, over the tile's nodes. */
+BC_FN RayResult trace_ray(BC_CONSTANT const RenderParams* p, BC_GLOBAL const NodeT* nodes,
+                          BC_GLOBAL const uint* list, uint list_count, vec3r dir)
+{
+  RaySet rs;
+  ray_set_begin(p, nodes, list, list_count, dir, &rs);
+  return trace_ray_set(p, &rs);
 }
 
 /* Lambert plus Blinn-Phong under directional lights, two-sided so that a camera inside the

@@ -1,11 +1,14 @@
 /* The screen-tiled render pass: one work-item per pixel, each ray searching only the nodes
  * binned to its tile. The variant (BC_KERNEL, BC_MODE, BC_METHOD, BC_RAY_CAPACITY, and
  * BC_FEATURE_NODE_COLOR when the scene colours per node) comes from build-time defines chosen
- * from the scene. Also the 8-bit sRGB packing of the shaded colour for display. */
+ * from the scene; with BC_TILE_STAGE_CAPACITY a work-group is one tile, which stages its list
+ * in local memory first (tile_stage.h). Also the 8-bit sRGB packing of the shaded colour for
+ * display. */
 #include "device_compat.h"
 #include "shared_types.h"
 typedef Node NodeT;
 #include "field_kernels.h"
+#include "tile_stage.h"
 #include "ray_math.h"
 #include "node_color.h"
 #include "color_encoding.h"
@@ -18,11 +21,33 @@ __kernel BC_RAY_KERNEL_ATTRIBUTES void render_tiles(__constant RenderParams* par
                            __global PixelResult* out)
 {
   int i = get_global_id(0), j = get_global_id(1);
-  if (i >= params->width || j >= params->height) return;
+#ifdef BC_TILE_STAGING
+  /* The work-group is the tile: its index from the group's, which a compiler that vectorises
+   * across work-items knows to be the same in every work-item (from i and j it cannot). */
+  int tile = (int)(get_group_id(1) + get_global_offset(1) / params->tile_size) * params->tiles_x + (int)get_group_id(0);
+#else
+  /* The global size is whole tiles: a work-item past the image's edge still has a tile. */
   int tile = (j / params->tile_size) * params->tiles_x + (i / params->tile_size);
+#endif
   uint begin = tile_offsets[tile], end = tile_offsets[tile + 1];
+#ifdef BC_TILE_STAGING
+  __local Node stage_nodes[BC_TILE_STAGE_CAPACITY];
+  __local float stage_key[BC_TILE_STAGE_CAPACITY];
+  __local uint stage_index[BC_TILE_STAGE_CAPACITY];
+  TileStage stage;
+  /* Before the image test: every work-item of the group reaches the barrier inside. */
+  int staged = stage_tile(nodes, tile_nodes + begin, end - begin, params->forward.xyz, stage_nodes, stage_key,
+                          stage_index, &stage);
+#endif
+  if (i >= params->width || j >= params->height) return;
   vec3r dir = camera_ray(params, i, j);
-  RayResult r = trace_ray(params, nodes, tile_nodes + begin, end - begin, dir);
+  RaySet rs;
+  ray_set_begin(params, nodes, tile_nodes + begin, end - begin, dir, &rs);
+#ifdef BC_TILE_STAGING
+  rs.stage = stage;
+  rs.staged = staged;
+#endif
+  RayResult r = trace_ray_set(params, &rs);
 #ifdef BC_FEATURE_NODE_COLOR
   vec3r base = make_vec3r(params->base_color.x, params->base_color.y, params->base_color.z);
   if (r.status == BC_STATUS_NEWTON || r.status == BC_STATUS_INTERVAL)

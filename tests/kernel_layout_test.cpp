@@ -2,6 +2,8 @@
 // deterministic and says why, the log shows it, and every layout, forced on PoCL through
 // $BLOBCAST_WORK_ITEM_LANES and $BLOBCAST_INTEL_VEC_LEN_HINT, compiles and renders the host
 // reference's pixels.
+#include <cfloat>
+#include <cmath>
 #include <cstdlib>
 #include <map>
 #include <random>
@@ -106,6 +108,21 @@ TEST(KernelLayout, EnvironmentOverridesAndBadValuesAreNamed)
     EnvOverride hint("BLOBCAST_INTEL_VEC_LEN_HINT", "16");
     EXPECT_EQ(kernel_layout(runtime().device_info()).intel_vec_len_hint, 16);
   }
+  {
+    EnvOverride stage("BLOBCAST_TILE_STAGING", "256");
+    KernelLayout k = kernel_layout(runtime().device_info());
+    EXPECT_EQ(k.tile_stage_capacity, 256);  // PoCL's local memory holds it
+    std::map<std::string, std::string> defines;
+    add_layout_defines(k, defines);
+    EXPECT_EQ(defines.count("BC_TILE_STAGE_CAPACITY"), 0u);  // the renderer's to add
+    add_tile_staging_define(k, defines);
+    EXPECT_EQ(defines["BC_TILE_STAGE_CAPACITY"], "256");
+    EXPECT_NE(layout_summary(k).find("up to 256 nodes staged"), std::string::npos) << layout_summary(k);
+  }
+  for (const char* bad : {"1", "32", "-1", "all"}) {
+    EnvOverride stage("BLOBCAST_TILE_STAGING", bad);
+    EXPECT_THROW(kernel_layout(runtime().device_info()), Error) << bad;
+  }
   for (const char* bad : {"3", "2", "32", "one"}) {
     EnvOverride hint("BLOBCAST_INTEL_VEC_LEN_HINT", bad);
     EXPECT_THROW(kernel_layout(runtime().device_info()), Error) << bad;
@@ -178,6 +195,66 @@ INSTANTIATE_TEST_SUITE_P(ForcedOnPoCL, EveryLayout,
                          [](const ::testing::TestParamInfo<std::tuple<const char*, const char*, int>>& info) {
                            return std::string("lanes") + std::get<0>(info.param) + "_hint" + std::get<1>(info.param) +
                                   "_" + mode_name(std::get<2>(info.param));
+                         });
+
+// The staged tile lists (cl_kernels/tile_stage.h), forced on PoCL: the crowded scene at an
+// image size that is no multiple of the tile, so that edge tiles have work-items past the
+// image, which must still reach the staging barrier. With capacity 16 the long lists are not
+// staged and their tiles read the global list; 1024 stages every tile.
+class StagedTiles : public ::testing::TestWithParam<std::tuple<const char*, int, int>> {};
+
+TEST_P(StagedTiles, RenderTheUnstagedPixels)
+{
+  auto [capacity, kernel, mode] = GetParam();
+  Scene scene = crowded_scene(kernel, mode);
+  scene.camera.width = 83;
+  scene.camera.height = 61;
+  FrameSetup frame = prepare_frame(scene);
+  ASSERT_NE(frame.params.width % frame.params.tile_size, 0);
+  ASSERT_NE(frame.params.height % frame.params.tile_size, 0);
+  const int cap = std::atoi(capacity);
+  size_t staged_tiles = 0, long_tiles = 0;
+  for (size_t t = 0; t + 1 < frame.bins.offset.size(); ++t)
+    (frame.bins.offset[t + 1] - frame.bins.offset[t] <= static_cast<uint32_t>(cap) ? staged_tiles : long_tiles)++;
+  ASSERT_GT(staged_tiles, 0u);
+  if (cap < 1024) {
+    ASSERT_GT(long_tiles, 0u) << "some lists must be longer than the stage";
+  }
+
+  RenderedImage plain;
+  {
+    EnvOverride off("BLOBCAST_TILE_STAGING", "0");
+    DeviceRenderer renderer(runtime());
+    plain = renderer.render(frame);
+    EXPECT_EQ(renderer.build_options().find("BC_TILE_STAGE_CAPACITY"), std::string::npos) << renderer.build_options();
+  }
+  EnvOverride on("BLOBCAST_TILE_STAGING", capacity);
+  DeviceRenderer renderer(runtime());
+  RenderedImage staged = renderer.render(frame);
+  EXPECT_NE(renderer.build_options().find(std::string("-DBC_TILE_STAGE_CAPACITY=") + capacity), std::string::npos)
+      << renderer.build_options();
+  ASSERT_EQ(staged.pixels.size(), plain.pixels.size());
+  ASSERT_GT(plain.stats.hits, plain.pixels.size() / 10) << "the scene must cover the screen";
+  size_t differ = 0;
+  for (size_t k = 0; k < plain.pixels.size(); ++k) {
+    const PixelResult &a = plain.pixels[k], &b = staged.pixels[k];
+    float da = a.normal_depth.w, db = b.normal_depth.w;
+    // The same nodes in the same order: the staged key is the same expression, so at most
+    // its contraction into fmas differs, a few ulp of depth.
+    if (a.status != b.status || std::fabs(da - db) > 4 * FLT_EPSILON * std::fabs(da) ||
+        std::fabs(a.rgba.x - b.rgba.x) > 1e-5f)
+      ++differ;
+  }
+  EXPECT_EQ(differ, 0u) << "capacity " << capacity;
+}
+
+INSTANTIATE_TEST_SUITE_P(ForcedOnPoCL, StagedTiles,
+                         ::testing::Combine(::testing::Values("16", "1024"),
+                                            ::testing::Values(BC_KERNEL_POLY6, BC_KERNEL_CUBIC),
+                                            ::testing::Values(BC_MODE_SUM, BC_MODE_RATIO)),
+                         [](const ::testing::TestParamInfo<std::tuple<const char*, int, int>>& info) {
+                           return std::string("capacity") + std::get<0>(info.param) + "_kernel" +
+                                  std::to_string(std::get<1>(info.param)) + "_" + mode_name(std::get<2>(info.param));
                          });
 
 TEST(KernelLayout, TheRenderLogAndDevicesListShowIt)

@@ -30,6 +30,9 @@ KernelLayout kernel_layout_for(const std::string& platform, const std::string& t
   // bunny (cubic) and bench scale's blocks (blob), where the interval bounds' loop runs several
   // times faster than with the hint; with intel_vec_len_hint(1) and 8 lanes on the dense poly6
   // cluster (1.5x faster there). Profiles not measured (wyvill, blinn) get the runtime's way.
+  // Tile staging (cl_kernels/tile_stage.h) stays off everywhere: on both CPU runtimes the
+  // staged scans measured no faster than the global ones (README, the table), within the noise
+  // of a loaded machine; $BLOBCAST_TILE_STAGING turns it on.
   KernelLayout k;
   bool intel_cpu = platform.find("Intel(R) OpenCL") != std::string::npos && type == "CPU";
   if (platform.find("Portable Computing Language") != std::string::npos && type == "CPU") {
@@ -52,9 +55,20 @@ KernelLayout kernel_layout(const DeviceInfo& device, int field_kernel)
   KernelLayout k = kernel_layout_for(device.platform, device.type, field_kernel);
   int lanes = override_from("BLOBCAST_WORK_ITEM_LANES", {1, 2, 4, 8, 16}, "partial sums per work-item");
   int hint = override_from("BLOBCAST_INTEL_VEC_LEN_HINT", {0, 1, 4, 8, 16}, "0: no intel_vec_len_hint attribute");
+  int stage = override_from("BLOBCAST_TILE_STAGING", {0, 16, 64, 256, 1024}, "0: none, else nodes staged per tile");
   if (lanes >= 0) k.work_item_lanes = lanes;
   if (hint >= 0) k.intel_vec_len_hint = hint;
-  if (lanes >= 0 || hint >= 0) k.reason = "forced by $BLOBCAST_WORK_ITEM_LANES / $BLOBCAST_INTEL_VEC_LEN_HINT";
+  if (stage >= 0) k.tile_stage_capacity = stage;
+  if (lanes >= 0 || hint >= 0 || stage >= 0)
+    k.reason = "forced by $BLOBCAST_WORK_ITEM_LANES / $BLOBCAST_INTEL_VEC_LEN_HINT / $BLOBCAST_TILE_STAGING";
+  // The stage takes at most half the device's local memory (the rest is the compiler's), in
+  // powers of two: a GPU's 48 KiB holds 512 nodes.
+  cl_ulong local_bytes = 0;
+  if (k.tile_stage_capacity > 0 &&
+      clGetDeviceInfo(device.device_id, CL_DEVICE_LOCAL_MEM_SIZE, sizeof local_bytes, &local_bytes, nullptr) == CL_SUCCESS)
+    while (k.tile_stage_capacity > 0 && static_cast<cl_ulong>(k.tile_stage_capacity) * kTileStageBytesPerNode > local_bytes / 2)
+      k.tile_stage_capacity /= 2;
+  if (k.tile_stage_capacity < 16) k.tile_stage_capacity = 0;  // too small to pay for the barrier
   return k;
 }
 
@@ -64,10 +78,18 @@ void add_layout_defines(const KernelLayout& layout, std::map<std::string, std::s
   if (layout.intel_vec_len_hint > 0) defines["BC_INTEL_VEC_LEN_HINT"] = std::to_string(layout.intel_vec_len_hint);
 }
 
+void add_tile_staging_define(const KernelLayout& layout, std::map<std::string, std::string>& defines)
+{
+  if (layout.tile_stage_capacity > 0) defines["BC_TILE_STAGE_CAPACITY"] = std::to_string(layout.tile_stage_capacity);
+}
+
 std::string layout_summary(const KernelLayout& layout)
 {
   return std::to_string(layout.work_item_lanes) + (layout.work_item_lanes == 1 ? " work-item lane" : " work-item lanes") +
          (layout.intel_vec_len_hint ? ", intel_vec_len_hint(" + std::to_string(layout.intel_vec_len_hint) + ")" : "") +
+         (layout.tile_stage_capacity ? ", tile lists of up to " + std::to_string(layout.tile_stage_capacity) +
+                                           " nodes staged in local memory"
+                                     : "") +
          " (" + layout.reason + ")";
 }
 
@@ -75,7 +97,8 @@ std::string device_layout_summary(const DeviceInfo& device)
 {
   KernelLayout any = kernel_layout(device), poly6 = kernel_layout(device, BC_KERNEL_POLY6);
   std::string line = layout_summary(any);
-  if (poly6.work_item_lanes != any.work_item_lanes || poly6.intel_vec_len_hint != any.intel_vec_len_hint)
+  if (poly6.work_item_lanes != any.work_item_lanes || poly6.intel_vec_len_hint != any.intel_vec_len_hint ||
+      poly6.tile_stage_capacity != any.tile_stage_capacity)
     line += "; poly6: " + layout_summary(poly6);
   return line;
 }

@@ -8,7 +8,10 @@
 // with the hint and 8 lanes for poly6, across work-items with 1 lane for the others. Implementations that can only vectorise across work-items (GPUs) get
 // 1 lane: in-item lanes would only cost registers. Chosen from the platform, the device type and
 // the profile, deterministically; $BLOBCAST_WORK_ITEM_LANES (1, 2, 4, 8 or 16) and
-// $BLOBCAST_INTEL_VEC_LEN_HINT (0: none, or 1, 4, 8, 16) override it.
+// $BLOBCAST_INTEL_VEC_LEN_HINT (0: none, or 1, 4, 8, 16) override it. The render kernel's tile
+// staging likewise, from the measured table, and $BLOBCAST_TILE_STAGING (0: none, or a
+// capacity 16, 64, 256, 1024) overrides it; a capacity is cut to what the device's local
+// memory holds.
 #include <map>
 #include <string>
 
@@ -19,8 +22,14 @@ namespace bc {
 struct KernelLayout {
   int work_item_lanes = 8;
   int intel_vec_len_hint = 0;  // 0: no attribute
+  // Nodes of a tile list the render's work-group stages in local memory (BC_TILE_STAGE_CAPACITY,
+  // cl_kernels/tile_stage.h); 0: none, the rays read the list in global memory.
+  int tile_stage_capacity = 0;
   std::string reason;          // why, for the log: "PoCL CPU: vectorises loops inside a work-item", ...
 };
+
+// Local memory per staged node: the Node, its depth key and its index.
+constexpr int kTileStageBytesPerNode = 40;
 
 // Any profile: the layout of a kernel built for every profile (bench throughput's blob, say).
 constexpr int kAnyFieldKernel = -1;
@@ -30,8 +39,11 @@ KernelLayout kernel_layout(const DeviceInfo& device, int field_kernel = kAnyFiel
 // The rule itself: platform name, device type ("CPU", "GPU", ...) and profile, no override.
 KernelLayout kernel_layout_for(const std::string& platform, const std::string& type,
                                int field_kernel = kAnyFieldKernel);
-// The layout's build-time defines, added to a kernel variant's.
+// The layout's build-time defines, added to a kernel variant's (the loop layout only: the
+// render's staging define needs a work-group per tile, which the renderer adds).
 void add_layout_defines(const KernelLayout& layout, std::map<std::string, std::string>& defines);
+// The render kernel's staging define, for a layout that stages.
+void add_tile_staging_define(const KernelLayout& layout, std::map<std::string, std::string>& defines);
 // One line for `blobcast devices`: "8 work-item lanes (PoCL CPU: ...)".
 std::string layout_summary(const KernelLayout& layout);
 // The device's layouts for `blobcast devices`: the general one, and poly6's where it differs.

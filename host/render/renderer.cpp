@@ -117,18 +117,31 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
   auto t_build = Clock::now();
   std::map<std::string, std::string> defines = variant_defines(fs, stats.longest_list);
   // The device's loop layout (kernel_layout.h): part of the variant, so it shows in the log.
-  add_layout_defines(kernel_layout(runtime_.device_info(), p.kernel_family), defines);
+  KernelLayout layout = kernel_layout(runtime_.device_info(), p.kernel_family);
+  add_layout_defines(layout, defines);
+  size_t ts = static_cast<size_t>(p.tile_size);
+  bool tile_groups = ts * ts <= runtime_.max_work_group_size();
+  // Staging needs a work-group per tile, which the kernel too must allow (a GPU's registers
+  // can make its limit smaller than the device's): else the variant without.
+  if (tile_groups) add_tile_staging_define(layout, defines);
   cl_program program = runtime_.program("render_tiles.cl", defines);
+  ClKernel kernel = make_kernel(program, "render_tiles");
+  size_t kernel_max = 0;
+  if (defines.count("BC_TILE_STAGE_CAPACITY") &&
+      (clGetKernelWorkGroupInfo(kernel.h, runtime_.device(), CL_KERNEL_WORK_GROUP_SIZE, sizeof kernel_max, &kernel_max,
+                                nullptr) != CL_SUCCESS ||
+       ts * ts > kernel_max)) {
+    defines.erase("BC_TILE_STAGE_CAPACITY");
+    program = runtime_.program("render_tiles.cl", defines);
+    kernel = make_kernel(program, "render_tiles");
+  }
   build_options_ = runtime_.last_build_options();
   double build_seconds = seconds_since(t_build);
-  ClKernel kernel = make_kernel(program, "render_tiles");
 
   auto t_render = Clock::now();
   make_buffer(runtime_, out, pixels * sizeof(PixelResult), nullptr, "pixel results", smaller_image, total, true);
   cl_mem args[] = {params.h, nodes.h, offsets, indices, colors.h, out.h};
   for (cl_uint a = 0; a < 6; ++a) set_arg(kernel.h, a, args[a]);
-  size_t ts = static_cast<size_t>(p.tile_size);
-  bool tile_groups = ts * ts <= runtime_.max_work_group_size();
   for (int row = 0; row < p.tiles_y; row += kTileRowsPerDispatch) {
     int rows = std::min(kTileRowsPerDispatch, p.tiles_y - row);
     size_t offset[2] = {0, static_cast<size_t>(row) * ts};

@@ -1,0 +1,101 @@
+/* ray_gather and ray_entry over one copy of the tile's node list; ray_math.h includes this once
+ * per copy: the list in global memory (the host's too), and on the device, where the work-group
+ * staged the list in local memory (tile_stage.h), the staged copy. The including file defines
+ *   BC_TS_NAME(x)       the functions' names
+ *   BC_TS_NODE(rs, i)   list entry i's node (an lvalue with centre_radius and strength_hull)
+ *   BC_TS_KEY(rs, i)    the depth along the view axis where its support begins (tile_bounds.h)
+ *   BC_TS_INDEX(rs, i)  its index in the node buffer
+ * and this file undefines them. */
+
+/* Gathers the nodes whose support meets [w0, w1] into the cache; returns how many it saw,
+ * more than the capacity when some did not fit. *overflow_begin is the earliest support
+ * entry among those: the cache holds every node that meets [w0, *overflow_begin]. */
+BC_FN int BC_TS_NAME(ray_gather)(RaySet* rs, real w0, real w1, real* hull_begin, real* hull_end,
+                                 real* overflow_begin)
+{
+  int n = 0;
+  real hb = BC_REAL_MAX, he = -BC_REAL_MAX, ob = BC_REAL_MAX;
+  for (uint i = 0; i < rs->list_count; ++i) {
+    real radius = BC_TS_NODE(rs, i).centre_radius.w;
+    if (n >= BC_RAY_CAPACITY) {
+      /* Tile lists run front to back by the depth where each support begins, and a point
+       * at depth z along the view axis lies at t >= z on the ray: once the cache is full,
+       * a node that begins beyond the overflow point, and every node after it, is not needed. */
+      real key = BC_TS_KEY(rs, i); /* from the camera */
+      if (key > 0 && key - rs->origin_t > ob + BC_REAL(1e-5) * (fabs(ob) + rs->origin_t + radius)) break;
+    }
+    RayNode r;
+    real h;
+    vec3r c = make_vec3r(BC_TS_NODE(rs, i).centre_radius.x, BC_TS_NODE(rs, i).centre_radius.y,
+                         BC_TS_NODE(rs, i).centre_radius.z);
+    if (!ray_node_along(c, radius, BC_TS_NODE(rs, i).strength_hull.w, BC_TS_NODE(rs, i).strength_hull.x, rs->dir,
+                        rs->origin_t, &r, &h))
+      continue;
+    real r2 = radius * radius; /* its own statement: not contracted into an fma with - h */
+    real reach = sqrt(r2 - h);
+    if (r.b + reach < w0 || r.b - reach > w1) continue;
+    real hull = BC_TS_NODE(rs, i).strength_hull.y, solo = BC_TS_NODE(rs, i).strength_hull.z;
+    real hin = BC_REAL_MAX, hout = BC_REAL_MAX, guess = r.b;
+    if (h < hull * hull) {
+      real hh = sqrt(hull * hull - h);
+      hin = r.b - hh;
+      hout = r.b + hh;
+      hb = fmin(hb, hin);
+      he = fmax(he, hout);
+    }
+    if (h < solo * solo) guess = r.b - sqrt(solo * solo - h);
+    if (n < BC_RAY_CAPACITY) {
+      ray_cache_put(rs, n, r);
+      rs->hull_in[n] = hin;
+      rs->hull_out[n] = hout;
+      rs->guess[n] = guess;
+      rs->node[n] = BC_TS_INDEX(rs, i);
+    } else {
+      ob = fmin(ob, r.b - reach);
+    }
+    ++n;
+  }
+  *overflow_begin = ob;
+  rs->count = n < BC_RAY_CAPACITY ? n : BC_RAY_CAPACITY;
+  *hull_begin = hb;
+  *hull_end = he;
+  /* insertion sort by hull entry: caches are short, and mostly sorted already */
+  for (int i = 0; i < rs->count; ++i) {
+    int k = i;
+    real key = rs->hull_in[i];
+    while (k > 0 && rs->hull_in[rs->order[k - 1]] > key) {
+      rs->order[k] = rs->order[k - 1];
+      --k;
+    }
+    rs->order[k] = i;
+  }
+  return n;
+}
+
+/* Where the ray enters the first support it meets (t from the camera), BC_REAL_MAX when it
+ * meets none. Tile lists run front to back by the depth where each support begins, and a
+ * point at depth z > 0 lies at t >= z on the ray, so the scan stops at the first node that
+ * begins beyond the best entry so far. */
+BC_FN real BC_TS_NAME(ray_entry)(const RaySet* rs)
+{
+  real best = BC_REAL_MAX;
+  for (uint i = 0; i < rs->list_count; ++i) {
+    real key = BC_TS_KEY(rs, i);
+    if (key > 0 && key > best) break;
+    RayNode r;
+    real h;
+    real radius = BC_TS_NODE(rs, i).centre_radius.w;
+    vec3r c = make_vec3r(BC_TS_NODE(rs, i).centre_radius.x, BC_TS_NODE(rs, i).centre_radius.y,
+                         BC_TS_NODE(rs, i).centre_radius.z);
+    if (!ray_node_along(c, radius, BC_TS_NODE(rs, i).strength_hull.w, BC_TS_NODE(rs, i).strength_hull.x, rs->dir, 0,
+                        &r, &h))
+      continue;
+    best = fmin(best, r.b - sqrt(radius * radius - h));
+  }
+  return best;
+}
+
+#undef BC_TS_NAME
+#undef BC_TS_NODE
+#undef BC_TS_KEY
+#undef BC_TS_INDEX
