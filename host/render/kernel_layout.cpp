@@ -59,8 +59,9 @@ KernelLayout kernel_layout(const DeviceInfo& device, int field_kernel)
   if (lanes >= 0) k.work_item_lanes = lanes;
   if (hint >= 0) k.intel_vec_len_hint = hint;
   if (stage >= 0) k.tile_stage_capacity = stage;
-  if (lanes >= 0 || hint >= 0 || stage >= 0)
-    k.reason = "forced by $BLOBCAST_WORK_ITEM_LANES / $BLOBCAST_INTEL_VEC_LEN_HINT / $BLOBCAST_TILE_STAGING";
+  if (lanes >= 0 || hint >= 0)
+    k.reason = "forced by $BLOBCAST_WORK_ITEM_LANES / $BLOBCAST_INTEL_VEC_LEN_HINT";
+  if (stage >= 0) k.reason += "; staging forced by $BLOBCAST_TILE_STAGING";
   // The stage takes at most half the device's local memory (the rest is the compiler's), in
   // powers of two: a GPU's 48 KiB holds 512 nodes.
   cl_ulong local_bytes = 0;
