@@ -158,6 +158,24 @@ TEST(DeviceBinning, MillionNodesMatchHost)
   expect_same_lists(frame.bins, dev);
 }
 
+// Auto bins on the host up to kHostBinningMaxNodes nodes and leaves larger frames to the device.
+TEST(DeviceBinning, AutoBinsOnTheHostUpToTheLimit)
+{
+  Scene s = basic_scene(BC_KERNEL_BLOB, BC_MODE_SUM, 0.5, 64, 60.0, 40);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> pos(-20, 20);
+  for (size_t n = 0; n < kHostBinningMaxNodes; ++n) s.nodes.push_back({{pos(rng), pos(rng), pos(rng)}, 0.1, 1.0});
+  FrameSetup at_limit = prepare_frame(s, Binning::Auto, NodeHulls::Support);
+  EXPECT_EQ(at_limit.binning, Binning::Host);
+  EXPECT_FALSE(at_limit.bins.offset.empty()) << "host binning builds the lists in prepare_frame";
+  s.nodes.push_back({{0, 0, 0}, 0.1, 1.0});
+  FrameSetup beyond = prepare_frame(s, Binning::Auto, NodeHulls::Support);
+  EXPECT_EQ(beyond.binning, Binning::Device);
+  EXPECT_TRUE(beyond.bins.offset.empty()) << "the device builds them";
+  EXPECT_EQ(parse_binning_name("auto", "test"), Binning::Auto);
+  EXPECT_STREQ(binning_name(Binning::Auto), "auto");
+}
+
 // The renderer's default-for-the-CLI path: device-binned frames give the host-binned image,
 // bit for bit (the same lists, the same kernel).
 TEST(DeviceBinning, ImageIdenticalToHostBinned)
@@ -303,23 +321,29 @@ std::string file_bytes(const std::filesystem::path& p)
   return s.str();
 }
 
-// `render` bins on the device by default and prints its time; --binning host gives the same PNG.
-TEST(DeviceBinning, CliDefaultIsDeviceAndHostGivesTheSameImage)
+// `render --binning device` bins on the device and prints its time; --binning host gives the
+// same PNG; the default (auto) bins 10^3 nodes on the host and the image is the same again.
+TEST(DeviceBinning, CliDeviceAndHostAndAutoGiveTheSameImage)
 {
   namespace fs = std::filesystem;
   fs::path dir = fs::path(BLOBCAST_TEST_OUTPUT_DIR) / "device_binning_cli";
   fs::create_directories(dir);
   std::string scene = std::string(BLOBCAST_SOURCE_DIR) + "/data/cluster_1000.json --width 48 --height 40";
-  CliRun dev = run_blobcast_logged("render " + scene + " -o " + (dir / "device.png").string(), dir / "device.log");
+  CliRun dev = run_blobcast_logged("render " + scene + " --binning device -o " + (dir / "device.png").string(),
+                                   dir / "device.log");
+  CliRun autom = run_blobcast_logged("render " + scene + " -o " + (dir / "auto.png").string(), dir / "auto.log");
   CliRun host = run_blobcast_logged("render " + scene + " --binning host -o " + (dir / "host.png").string(),
                                     dir / "host.log");
   ASSERT_EQ(dev.exit_code, 0) << dev.output;
   ASSERT_EQ(host.exit_code, 0) << host.output;
   EXPECT_NE(dev.output.find("binning: device, "), std::string::npos) << dev.output;
   EXPECT_NE(host.output.find("binning: host, "), std::string::npos) << host.output;
+  ASSERT_EQ(autom.exit_code, 0) << autom.output;
+  EXPECT_NE(autom.output.find("binning: host, "), std::string::npos) << "1000 nodes: " << autom.output;
   std::string a = file_bytes(dir / "device.png"), b = file_bytes(dir / "host.png");
   EXPECT_GT(a.size(), 100u);
   EXPECT_TRUE(a == b) << "the PNGs differ";
+  EXPECT_TRUE(file_bytes(dir / "auto.png") == a) << "auto's PNG differs";
   CliRun bad = run_blobcast_logged("render " + scene + " --binning gpu -o " + (dir / "bad.png").string(), dir / "bad.log");
   EXPECT_EQ(bad.exit_code, 2);  // a usage error
   EXPECT_NE(bad.output.find("--binning: unknown binning 'gpu'"), std::string::npos) << bad.output;

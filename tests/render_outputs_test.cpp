@@ -73,7 +73,8 @@ TEST(RenderOutputs, Rgba8EqualsThePngBytes)
   EXPECT_EQ(count_differences(rgba8, read_png((dir / "written.png").string())), 0u) << "image_output's PNG";
 
   write_scene(scene, (dir / "scene.json").string());
-  CliRun run = run_blobcast_logged("render " + (dir / "scene.json").string() + " -o " + (dir / "cli.png").string(),
+  CliRun run = run_blobcast_logged("render " + (dir / "scene.json").string() + " --binning device -o " +
+                                       (dir / "cli.png").string(),
                                    dir / "cli.log");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("binning: device"), std::string::npos) << run.output;

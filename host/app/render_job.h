@@ -57,7 +57,7 @@ struct RenderRequest {
   std::vector<std::string> outputs;  // .png .exr, or what OpenImageIO writes
   ImageWriteOptions image_options;
   RenderEngine engine = RenderEngine::Device;
-  Binning binning = Binning::Device;
+  Binning binning = Binning::Auto;
   int repeat = 1;  // render this many times and keep the fastest (timing)
   int samples = 1;  // rays a pixel, s x s (app/antialiasing.h)
   // RenderResult::image.pixels even when no output needs them (callers that look at the

@@ -10,13 +10,17 @@
 
 namespace bc {
 
-const char* binning_name(Binning b) { return b == Binning::Host ? "host" : "device"; }
+const char* binning_name(Binning b)
+{
+  return b == Binning::Host ? "host" : b == Binning::Device ? "device" : "auto";
+}
 
 Binning parse_binning_name(const std::string& name, const std::string& where)
 {
   if (name == "host") return Binning::Host;
   if (name == "device") return Binning::Device;
-  fail(where, ": unknown binning '", name, "' (expected host or device)");
+  if (name == "auto") return Binning::Auto;
+  fail(where, ": unknown binning '", name, "' (expected auto, host or device)");
 }
 
 double solo_radius_fraction(const RenderParams& params, double strength, double level)
@@ -205,6 +209,7 @@ FrameSetup prepare_frame(const Scene& scene, Binning binning, NodeHulls hulls)
 {
   check_renderable(scene);
   FrameSetup fs;
+  if (binning == Binning::Auto) binning = scene.nodes.size() <= kHostBinningMaxNodes ? Binning::Host : Binning::Device;
   fs.binning = binning;
   fs.camera_position = scene.camera.position;
   fs.k_largest = scene.render.k_largest;

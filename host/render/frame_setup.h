@@ -24,8 +24,14 @@ struct TileBins {
 };
 
 // Where the tile lists are built: the host reference (bin_nodes, here) or the device
-// (cl_kernels/bin_tiles.cl, in DeviceRenderer::render). Both give the same lists.
-enum class Binning { Host, Device };
+// (cl_kernels/bin_tiles.cl, in DeviceRenderer::render). Both give the same lists. Auto: the
+// host up to kHostBinningMaxNodes nodes, the device beyond (prepare_frame decides).
+enum class Binning { Host, Device, Auto };
+// Measured on PoCL, whole process (README, "Start-up and output speed"): the host's binning
+// took 0.2, 2 and 26 ms at 10^3, 10^4 and 10^5 nodes, and the device's needs its program
+// loaded and seven kernels set up (~5 ms), so the host was faster up to 10^5 (3 nodes: 5 ms of
+// an 80 ms render); at 10^6 the device's was (0.35 s of a 0.9 s render against 1.06 s).
+constexpr size_t kHostBinningMaxNodes = 200000;
 const char* binning_name(Binning b);
 Binning parse_binning_name(const std::string& name, const std::string& where);
 
