@@ -21,17 +21,23 @@ typedef unsigned long long PixelCount;
 #define BC_COUNT_ITERATIONS 8
 #define BC_PIXEL_COUNTS 9
 
+/* One ray's fields as PixelResult holds them. */
+BC_FN void count_ray(uint status, uint newton_iterations, uint field_evaluations, uint flags, PixelCount* c)
+{
+  c[BC_COUNT_HITS] += (status == BC_STATUS_NEWTON || status == BC_STATUS_INTERVAL) ? 1 : 0;
+  c[BC_COUNT_NEWTON_HITS] += status == BC_STATUS_NEWTON ? 1 : 0;
+  c[BC_COUNT_INTERVAL_HITS] += status == BC_STATUS_INTERVAL ? 1 : 0;
+  c[BC_COUNT_UNRESOLVED] += status == BC_STATUS_UNRESOLVED ? 1 : 0;
+  c[BC_COUNT_FELL_BACK] += (flags & BC_FLAG_FELL_BACK) ? 1 : 0;
+  c[BC_COUNT_STREAMED] += (flags & BC_FLAG_STREAMED) ? 1 : 0;
+  c[BC_COUNT_UNCERTIFIED] += (flags & BC_FLAG_UNCERTIFIED) ? 1 : 0;
+  c[BC_COUNT_EVALUATIONS] += field_evaluations;
+  c[BC_COUNT_ITERATIONS] += newton_iterations;
+}
+
 BC_FN void count_pixel(PixelResult px, PixelCount* c)
 {
-  c[BC_COUNT_HITS] += (px.status == BC_STATUS_NEWTON || px.status == BC_STATUS_INTERVAL) ? 1 : 0;
-  c[BC_COUNT_NEWTON_HITS] += px.status == BC_STATUS_NEWTON ? 1 : 0;
-  c[BC_COUNT_INTERVAL_HITS] += px.status == BC_STATUS_INTERVAL ? 1 : 0;
-  c[BC_COUNT_UNRESOLVED] += px.status == BC_STATUS_UNRESOLVED ? 1 : 0;
-  c[BC_COUNT_FELL_BACK] += (px.flags & BC_FLAG_FELL_BACK) ? 1 : 0;
-  c[BC_COUNT_STREAMED] += (px.flags & BC_FLAG_STREAMED) ? 1 : 0;
-  c[BC_COUNT_UNCERTIFIED] += (px.flags & BC_FLAG_UNCERTIFIED) ? 1 : 0;
-  c[BC_COUNT_EVALUATIONS] += px.field_evaluations;
-  c[BC_COUNT_ITERATIONS] += px.newton_iterations;
+  count_ray(px.status, px.newton_iterations, px.field_evaluations, px.flags, c);
 }
 
 #endif

@@ -14,12 +14,32 @@ typedef Node NodeT;
 #include "color_encoding.h"
 #include "pixel_counts.h"
 
+/* The shaded colour as 8-bit sRGB RGBA, opaque: the PNG's bytes (color_encoding.h). */
+uchar4 srgb8_rgba(float4 c, __global const uchar* srgb_first_code, __global const float* srgb_boundary)
+{
+  uint4 bits = as_uint4(c);
+  return (uchar4)((uchar)srgb8_code_by_table(c.x, bits.x, srgb_first_code, srgb_boundary),
+                  (uchar)srgb8_code_by_table(c.y, bits.y, srgb_first_code, srgb_boundary),
+                  (uchar)srgb8_code_by_table(c.z, bits.z, srgb_first_code, srgb_boundary), (uchar)255);
+}
+
+#ifdef BC_FEATURE_IMAGE_ONLY
+/* Outputs that need only the 8-bit image (PNG, the viewer's pixel buffer): the render writes
+ * its bytes and each ray's counted fields (status, iterations, evaluations, flags), 20 bytes a
+ * pixel instead of PixelResult's 48, and no packing pass follows. */
+#define BC_RENDER_OUTPUTS \
+  __global uchar4 *rgba8, __global uint4 *ray_records, __global const float *srgb_boundary, \
+      __global const uchar *srgb_first_code
+#else
+#define BC_RENDER_OUTPUTS __global PixelResult* out
+#endif
+
 __kernel BC_RAY_KERNEL_ATTRIBUTES void render_tiles(__constant RenderParams* params,
                            __global const Node* nodes,
                            __global const uint* tile_offsets,
                            __global const uint* tile_nodes,
                            __global const float4* node_colors, /* one per node; unread without the feature */
-                           __global PixelResult* out)
+                           BC_RENDER_OUTPUTS)
 {
   int i = get_global_id(0), j = get_global_id(1);
 #ifdef BC_TILE_STAGING
@@ -57,7 +77,13 @@ __kernel BC_RAY_KERNEL_ATTRIBUTES void render_tiles(__constant RenderParams* par
 #else
   real4 color = shade(params, r, dir);
 #endif
-  out[j * params->width + i] = pixel_result(r, color);
+  PixelResult px = pixel_result(r, color);
+#ifdef BC_FEATURE_IMAGE_ONLY
+  rgba8[j * params->width + i] = srgb8_rgba(px.rgba, srgb_first_code, srgb_boundary);
+  ray_records[j * params->width + i] = (uint4)(px.status, px.newton_iterations, px.field_evaluations, px.flags);
+#else
+  out[j * params->width + i] = px;
+#endif
 }
 
 /* The shaded colour as 8-bit sRGB RGBA, opaque, in pixel order: the bytes of the PNG. */
@@ -66,11 +92,7 @@ __kernel void pack_rgba8(__global const PixelResult* pixels, __global const floa
 {
   uint k = get_global_id(0);
   if (k >= count) return;
-  float4 c = pixels[k].rgba;
-  uint4 bits = as_uint4(c);
-  rgba8[k] = (uchar4)((uchar)srgb8_code_by_table(c.x, bits.x, srgb_first_code, srgb_boundary),
-                      (uchar)srgb8_code_by_table(c.y, bits.y, srgb_first_code, srgb_boundary),
-                      (uchar)srgb8_code_by_table(c.z, bits.z, srgb_first_code, srgb_boundary), (uchar)255);
+  rgba8[k] = srgb8_rgba(pixels[k].rgba, srgb_first_code, srgb_boundary);
 }
 
 /* RenderStats' counts, a row per work-item (pixel_counts.h): rows x BC_PIXEL_COUNTS sums that
@@ -82,5 +104,19 @@ __kernel void count_pixels(__global const PixelResult* pixels, uint width, uint 
   ulong c[BC_PIXEL_COUNTS];
   for (int a = 0; a < BC_PIXEL_COUNTS; ++a) c[a] = 0;
   for (uint i = 0; i < width; ++i) count_pixel(pixels[(size_t)j * width + i], c);
+  for (int a = 0; a < BC_PIXEL_COUNTS; ++a) row_counts[(size_t)j * BC_PIXEL_COUNTS + a] = c[a];
+}
+
+/* The same counts from an image-only render's ray records (BC_FEATURE_IMAGE_ONLY). */
+__kernel void count_ray_records(__global const uint4* records, uint width, uint height, __global ulong* row_counts)
+{
+  uint j = get_global_id(0);
+  if (j >= height) return;
+  ulong c[BC_PIXEL_COUNTS];
+  for (int a = 0; a < BC_PIXEL_COUNTS; ++a) c[a] = 0;
+  for (uint i = 0; i < width; ++i) {
+    uint4 r = records[(size_t)j * width + i];
+    count_ray(r.x, r.y, r.z, r.w, c);
+  }
   for (int a = 0; a < BC_PIXEL_COUNTS; ++a) row_counts[(size_t)j * BC_PIXEL_COUNTS + a] = c[a];
 }

@@ -107,6 +107,20 @@ TEST(RenderOutputs, DeviceCountsEqualTheHostCountOfThePixels)
   RenderOutputs counted_there;
   counted_there.read_pixels = false;
   RenderStats device = renderer.render(prepare_frame(scene, Binning::Device), counted_there).stats;
+  // And the image-only variant (BC_FEATURE_IMAGE_ONLY), which counts its own ray records.
+  std::vector<uint8_t> bytes;
+  RenderOutputs image_only = counted_there;
+  image_only.rgba8 = &bytes;
+  RenderStats records = renderer.render(prepare_frame(scene, Binning::Device), image_only).stats;
+  EXPECT_NE(renderer.build_options().find("BC_FEATURE_IMAGE_ONLY"), std::string::npos) << renderer.build_options();
+  EXPECT_EQ(count_differences(bytes, rgba8_of(read)), 0u) << "the image-only variant's bytes";
+  for (const RenderStats* s : {&device, &records}) {
+    EXPECT_EQ(s->hits, host.hits);
+    EXPECT_EQ(s->fell_back, host.fell_back);
+    EXPECT_EQ(s->mean_evaluations, host.mean_evaluations);
+    EXPECT_EQ(s->mean_iterations, host.mean_iterations);
+    EXPECT_EQ(s->interval_hits, host.interval_hits);
+  }
   EXPECT_EQ(device.rays, host.rays);
   EXPECT_EQ(device.hits, host.hits);
   EXPECT_EQ(device.newton_hits, host.newton_hits);

@@ -134,6 +134,9 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
   // Staging needs a work-group per tile, which the kernel too must allow (a GPU's registers
   // can make its limit smaller than the device's): else the variant without.
   if (tile_groups) add_tile_staging_define(layout, defines);
+  // Only the 8-bit image wanted: the variant that writes it and the counted fields directly.
+  const bool image_only = outputs.rgba8 && !outputs.read_pixels && !outputs.gl_image;
+  if (image_only) defines["BC_FEATURE_IMAGE_ONLY"] = "1";
   cl_program program = runtime_.program("render_tiles.cl", defines);
   ClKernel kernel = make_kernel(program, "render_tiles");
   size_t kernel_max = 0;
@@ -149,9 +152,24 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
   double build_seconds = seconds_since(t_build);
 
   auto t_render = Clock::now();
-  make_buffer(runtime_, out, pixels * sizeof(PixelResult), nullptr, "pixel results", smaller_image, total, true);
-  cl_mem args[] = {params.h, nodes.h, offsets, indices, colors.h, out.h};
-  for (cl_uint a = 0; a < 6; ++a) set_arg(kernel.h, a, args[a]);
+  ClBuffer boundary, first_code, packed;
+  if (outputs.rgba8 || outputs.gl_image) {
+    const Srgb8Table& table = srgb8_table();
+    make_buffer(runtime_, boundary, BC_SRGB8_BOUNDARIES * sizeof(float), table.boundary, "sRGB code boundaries",
+                "(a fixed size)", total);
+    make_buffer(runtime_, first_code, table.first_code.size(), table.first_code.data(), "sRGB code table",
+                "(a fixed size)", total);
+  }
+  if (outputs.rgba8) make_buffer(runtime_, packed, pixels * 4, nullptr, "8-bit RGBA image", smaller_image, total);
+  if (image_only) {
+    make_buffer(runtime_, out, pixels * 4 * sizeof(cl_uint), nullptr, "ray records", smaller_image, total, true);
+    cl_mem args[] = {params.h, nodes.h, offsets, indices, colors.h, packed.h, out.h, boundary.h, first_code.h};
+    for (cl_uint a = 0; a < 9; ++a) set_arg(kernel.h, a, args[a]);
+  } else {
+    make_buffer(runtime_, out, pixels * sizeof(PixelResult), nullptr, "pixel results", smaller_image, total, true);
+    cl_mem args[] = {params.h, nodes.h, offsets, indices, colors.h, out.h};
+    for (cl_uint a = 0; a < 6; ++a) set_arg(kernel.h, a, args[a]);
+  }
   const int band = tile_rows_per_dispatch(runtime_.device_info(), p.tiles_y);
   for (int row = 0; row < p.tiles_y; row += band) {
     int rows = std::min(band, p.tiles_y - row);
@@ -167,22 +185,16 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
   img.width = p.width;
   img.height = p.height;
   if (outputs.rgba8 || outputs.gl_image) {
-    ClBuffer boundary, first_code;
-    const Srgb8Table& table = srgb8_table();
-    make_buffer(runtime_, boundary, BC_SRGB8_BOUNDARIES * sizeof(float), table.boundary, "sRGB code boundaries",
-                "(a fixed size)", total);
-    make_buffer(runtime_, first_code, table.first_code.size(), table.first_code.data(), "sRGB code table",
-                "(a fixed size)", total);
     if (outputs.rgba8) {
-      ClBuffer packed;
-      make_buffer(runtime_, packed, pixels * 4, nullptr, "8-bit RGBA image", smaller_image, total);
-      ClKernel pack = make_kernel(program, "pack_rgba8");
-      set_arg(pack.h, 0, out.h);
-      set_arg(pack.h, 1, boundary.h);
-      set_arg(pack.h, 2, first_code.h);
-      set_arg(pack.h, 3, static_cast<cl_uint>(pixels));
-      set_arg(pack.h, 4, packed.h);
-      enqueue_1d(runtime_, pack.h, pixels, 0, "pack_rgba8");
+      if (!image_only) {
+        ClKernel pack = make_kernel(program, "pack_rgba8");
+        set_arg(pack.h, 0, out.h);
+        set_arg(pack.h, 1, boundary.h);
+        set_arg(pack.h, 2, first_code.h);
+        set_arg(pack.h, 3, static_cast<cl_uint>(pixels));
+        set_arg(pack.h, 4, packed.h);
+        enqueue_1d(runtime_, pack.h, pixels, 0, "pack_rgba8");
+      }
       outputs.rgba8->resize(pixels * 4);
       cl_check(clEnqueueReadBuffer(runtime_.queue(), packed.h, CL_TRUE, 0, pixels * 4, outputs.rgba8->data(), 0,
                                    nullptr, nullptr),
@@ -214,7 +226,7 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
     ClBuffer row_counts;
     size_t count_bytes = static_cast<size_t>(p.height) * BC_PIXEL_COUNTS * sizeof(PixelCount);
     make_buffer(runtime_, row_counts, count_bytes, nullptr, "per-row pixel counts", smaller_image, total);
-    ClKernel count_kernel = make_kernel(program, "count_pixels");
+    ClKernel count_kernel = make_kernel(program, image_only ? "count_ray_records" : "count_pixels");
     set_arg(count_kernel.h, 0, out.h);
     set_arg(count_kernel.h, 1, static_cast<cl_uint>(p.width));
     set_arg(count_kernel.h, 2, static_cast<cl_uint>(p.height));
