@@ -27,10 +27,6 @@ int tile_rows_per_dispatch(const DeviceInfo& device, int tiles_y)
   return device.type == "CPU" ? std::max(tiles_y, 1) : 8;
 }
 
-}  // namespace
-
-namespace {
-
 RenderStats stats_of_counts(const PixelCount* c, size_t rays)
 {
   RenderStats s;
