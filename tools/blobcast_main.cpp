@@ -194,6 +194,7 @@ int cmd_render(const std::vector<std::string>& args)
   if (source.scene_path.empty() && source.particles_path.empty())
     usage_fail("render: no scene given: give SCENE.json or --particles FILE (see blobcast render --help)");
   if (request.outputs.empty()) usage_fail("render: no output given: add -o OUT.png or -o OUT.exr");
+  request.keep_pixels = false;  // written and counted, never looked at again (frames too)
   RenderSession session(device);
   if (frames) {
     if (!stats_json.empty()) usage_fail("render: --stats-json is for a single render, not --frames");
@@ -206,7 +207,6 @@ int cmd_render(const std::vector<std::string>& args)
          "' has a frame number pattern: give --frames FIRST-LAST to render a sequence");
   if (!stats_json.empty()) check_output_folder(stats_json);
 
-  request.keep_pixels = false;  // written and counted, never looked at again
   RenderResult result = run_render_job(session, request, stdout);
   if (!stats_json.empty()) {
     write_file_atomically(stats_json, render_stats_json(result).dump(2) + "\n");
