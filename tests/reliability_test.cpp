@@ -170,8 +170,16 @@ INSTANTIATE_TEST_SUITE_P(
         Fault{"FrameExceedsGlobalMemory", "@DIR/covering.json", "BLOBCAST_FAULT_INJECT=global-mem=12000",
               {"OpenCL: tile node lists: this frame's buffers need", "CL_DEVICE_GLOBAL_MEM_SIZE of 12000 bytes",
                "use a larger tile"}},
-        Fault{"PixelsExceedMaxAlloc", kCluster + " --width 600 --height 500", "BLOBCAST_FAULT_INJECT=max-alloc=1000000",
+        // With an EXR among the outputs the render keeps its 48-byte PixelResults.
+        Fault{"PixelsExceedMaxAlloc", kCluster + " --width 600 --height 500 -o @DIR/out.exr",
+              "BLOBCAST_FAULT_INJECT=max-alloc=1000000",
               {"OpenCL: pixel results:", "CL_DEVICE_MAX_MEM_ALLOC_SIZE of 1000000 bytes", "render a smaller image"}},
+        // PNG only: the image-only variant's buffers, the 8-bit image first.
+        Fault{"ImageExceedsMaxAlloc", kCluster + " --width 600 --height 500", "BLOBCAST_FAULT_INJECT=max-alloc=1000000",
+              {"OpenCL: 8-bit RGBA image: 1200000 bytes exceed", "CL_DEVICE_MAX_MEM_ALLOC_SIZE of 1000000 bytes",
+               "render a smaller image"}},
+        Fault{"RayRecordsExceedMaxAlloc", kCluster + " --width 600 --height 500", "BLOBCAST_FAULT_INJECT=max-alloc=2000000",
+              {"OpenCL: ray records: 4800000 bytes exceed", "render a smaller image"}},
         Fault{"UnknownFault", kCluster + " --width 8 --height 8", "BLOBCAST_FAULT_INJECT=disk", {"BLOBCAST_FAULT_INJECT: unknown fault 'disk'"}}),
     [](const ::testing::TestParamInfo<Fault>& info) { return std::string(info.param.name); });
 
