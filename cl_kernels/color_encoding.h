@@ -34,3 +34,15 @@ BC_FN uint srgb8_code_by_table(float linear, uint bits, BC_GLOBAL const unsigned
   while (code < BC_SRGB8_BOUNDARIES && boundary[code] <= linear) ++code;
   return code;
 }
+
+#ifdef __OPENCL_VERSION__
+/* A shaded colour as 8-bit sRGB RGBA, opaque: the PNG's bytes (the device's packing, its
+ * image-only render and its display image). */
+uchar4 srgb8_rgba(float4 c, __global const uchar* srgb_first_code, __global const float* srgb_boundary)
+{
+  uint4 bits = as_uint4(c);
+  return (uchar4)((uchar)srgb8_code_by_table(c.x, bits.x, srgb_first_code, srgb_boundary),
+                  (uchar)srgb8_code_by_table(c.y, bits.y, srgb_first_code, srgb_boundary),
+                  (uchar)srgb8_code_by_table(c.z, bits.z, srgb_first_code, srgb_boundary), (uchar)255);
+}
+#endif

@@ -12,10 +12,6 @@ __kernel void write_display_image(__global const PixelResult* pixels, __global c
 {
   int i = get_global_id(0), j = get_global_id(1);
   if (i >= width || j >= height) return;
-  float4 c = pixels[j * width + i].rgba;
-  uint4 bits = as_uint4(c);
-  float4 v = (float4)((float)srgb8_code_by_table(c.x, bits.x, srgb_first_code, srgb_boundary),
-                      (float)srgb8_code_by_table(c.y, bits.y, srgb_first_code, srgb_boundary),
-                      (float)srgb8_code_by_table(c.z, bits.z, srgb_first_code, srgb_boundary), 255.0f) / 255.0f;
+  float4 v = convert_float4(srgb8_rgba(pixels[j * width + i].rgba, srgb_first_code, srgb_boundary)) / 255.0f;
   write_imagef(image, (int2)(i, j), v);
 }

@@ -14,15 +14,6 @@ typedef Node NodeT;
 #include "color_encoding.h"
 #include "pixel_counts.h"
 
-/* The shaded colour as 8-bit sRGB RGBA, opaque: the PNG's bytes (color_encoding.h). */
-uchar4 srgb8_rgba(float4 c, __global const uchar* srgb_first_code, __global const float* srgb_boundary)
-{
-  uint4 bits = as_uint4(c);
-  return (uchar4)((uchar)srgb8_code_by_table(c.x, bits.x, srgb_first_code, srgb_boundary),
-                  (uchar)srgb8_code_by_table(c.y, bits.y, srgb_first_code, srgb_boundary),
-                  (uchar)srgb8_code_by_table(c.z, bits.z, srgb_first_code, srgb_boundary), (uchar)255);
-}
-
 #ifdef BC_FEATURE_IMAGE_ONLY
 /* Outputs that need only the 8-bit image (PNG, the viewer's pixel buffer): the render writes
  * its bytes and each ray's counted fields (status, iterations, evaluations, flags), 20 bytes a
