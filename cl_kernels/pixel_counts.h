@@ -1,5 +1,5 @@
 /* What a render counts over its pixels (RenderStats): written once, for the device's count
- * pass (render_tiles.cl: count_pixels, so a PNG-only render need not read its pixels back) and
+ * pass (render_tiles.cl: count_rays, so a PNG-only render need not read its pixels back) and
  * the host's summarize (host/render/renderer.cpp). */
 #ifndef BC_PIXEL_COUNTS_H
 #define BC_PIXEL_COUNTS_H

@@ -87,26 +87,19 @@ __kernel void pack_rgba8(__global const PixelResult* pixels, __global const floa
 }
 
 /* RenderStats' counts, a row per work-item (pixel_counts.h): rows x BC_PIXEL_COUNTS sums that
- * the host adds up, so a render whose outputs need only the 8-bit image reads no PixelResults. */
-__kernel void count_pixels(__global const PixelResult* pixels, uint width, uint height, __global ulong* row_counts)
-{
-  uint j = get_global_id(0);
-  if (j >= height) return;
-  ulong c[BC_PIXEL_COUNTS];
-  for (int a = 0; a < BC_PIXEL_COUNTS; ++a) c[a] = 0;
-  for (uint i = 0; i < width; ++i) count_pixel(pixels[(size_t)j * width + i], c);
-  for (int a = 0; a < BC_PIXEL_COUNTS; ++a) row_counts[(size_t)j * BC_PIXEL_COUNTS + a] = c[a];
-}
-
-/* The same counts from an image-only render's ray records (BC_FEATURE_IMAGE_ONLY). */
-__kernel void count_ray_records(__global const uint4* records, uint width, uint height, __global ulong* row_counts)
+ * the host adds up, so a render whose outputs need only the 8-bit image reads no pixels back.
+ * Ray k's (status, iterations, evaluations, flags) is records[k * stride + first]: the
+ * image-only render's ray records (stride 1, first 0) or the last 16 bytes of each 48-byte
+ * PixelResult (stride 3, first 2; host/core/shared_types_check.cpp holds the layout). */
+__kernel void count_rays(__global const uint4* records, uint stride, uint first, uint width, uint height,
+                         __global ulong* row_counts)
 {
   uint j = get_global_id(0);
   if (j >= height) return;
   ulong c[BC_PIXEL_COUNTS];
   for (int a = 0; a < BC_PIXEL_COUNTS; ++a) c[a] = 0;
   for (uint i = 0; i < width; ++i) {
-    uint4 r = records[(size_t)j * width + i];
+    uint4 r = records[((size_t)j * width + i) * stride + first];
     count_ray(r.x, r.y, r.z, r.w, c);
   }
   for (int a = 0; a < BC_PIXEL_COUNTS; ++a) row_counts[(size_t)j * BC_PIXEL_COUNTS + a] = c[a];

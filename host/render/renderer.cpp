@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstddef>
 #include <cstdlib>
 #include <cstring>
 #include <numeric>
@@ -222,12 +223,18 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
     ClBuffer row_counts;
     size_t count_bytes = static_cast<size_t>(p.height) * BC_PIXEL_COUNTS * sizeof(PixelCount);
     make_buffer(runtime_, row_counts, count_bytes, nullptr, "per-row pixel counts", smaller_image, total);
-    ClKernel count_kernel = make_kernel(program, image_only ? "count_ray_records" : "count_pixels");
+    // The ray records, or each PixelResult's last 16 bytes (its status, iterations, evaluations, flags).
+    static_assert(sizeof(PixelResult) == 3 * 16 && offsetof(PixelResult, status) == 2 * 16 &&
+                  offsetof(PixelResult, newton_iterations) == 2 * 16 + 4 &&
+                  offsetof(PixelResult, field_evaluations) == 2 * 16 + 8 && offsetof(PixelResult, flags) == 2 * 16 + 12);
+    ClKernel count_kernel = make_kernel(program, "count_rays");
     set_arg(count_kernel.h, 0, out.h);
-    set_arg(count_kernel.h, 1, static_cast<cl_uint>(p.width));
-    set_arg(count_kernel.h, 2, static_cast<cl_uint>(p.height));
-    set_arg(count_kernel.h, 3, row_counts.h);
-    enqueue_1d(runtime_, count_kernel.h, static_cast<size_t>(p.height), 0, "count_pixels");
+    set_arg(count_kernel.h, 1, static_cast<cl_uint>(image_only ? 1 : 3));
+    set_arg(count_kernel.h, 2, static_cast<cl_uint>(image_only ? 0 : 2));
+    set_arg(count_kernel.h, 3, static_cast<cl_uint>(p.width));
+    set_arg(count_kernel.h, 4, static_cast<cl_uint>(p.height));
+    set_arg(count_kernel.h, 5, row_counts.h);
+    enqueue_1d(runtime_, count_kernel.h, static_cast<size_t>(p.height), 0, "count_rays");
     std::vector<PixelCount> rows(static_cast<size_t>(p.height) * BC_PIXEL_COUNTS);
     read_buffer(runtime_, row_counts.h, count_bytes, rows.data(), "per-row pixel counts");
     PixelCount c[BC_PIXEL_COUNTS] = {};
