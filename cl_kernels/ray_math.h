@@ -14,8 +14,19 @@
 #ifndef BC_RAY_CAPACITY
 #define BC_RAY_CAPACITY 64 /* nodes a ray keeps in private memory; past it, evaluation streams */
 #endif
+/* Nodes a window takes before it may end: past them the gather takes only nodes alive where the
+ * window begins. A window of 32 needed 30-40% less time than one of 64 on SPH frames and dense
+ * blocks (fewer nodes gathered and summed while the root lies near the front), where 16 or 24
+ * ended too many windows before the surface. */
+#ifndef BC_RAY_WINDOW
+#define BC_RAY_WINDOW (BC_RAY_CAPACITY < 32 ? BC_RAY_CAPACITY : 32)
+#endif
 #define BC_NEWTON_GUESSES 4    /* Blinn-style initial guesses tried per span cluster */
 #define BC_INTERVAL_STACK 48
+#ifndef BC_WORK_ITEM_LANES
+#define BC_WORK_ITEM_LANES 8
+#endif
+#define BC_CACHE_BLOCKS ((BC_RAY_CAPACITY + BC_WORK_ITEM_LANES - 1) / BC_WORK_ITEM_LANES)
 
 typedef struct {
   real b;      /* closest approach along the ray */
@@ -39,6 +50,7 @@ typedef struct {
   real hull_out[BC_RAY_CAPACITY];
   real guess[BC_RAY_CAPACITY];    /* Blinn-style initial guess: entry of the node's own iso-sphere */
   int order[BC_RAY_CAPACITY];     /* cache indices sorted by hull entry */
+  real block_from[BC_CACHE_BLOCKS]; /* where blocks k.. of the lanes may begin to contribute */
   uint node[BC_RAY_CAPACITY];     /* the cached nodes' indices, for the normal */
   int count;                      /* entries in the cache */
   int streaming;                  /* 1: the window holds more nodes than the cache */
@@ -54,6 +66,41 @@ typedef struct {
   int staged;                     /* 1: the gather and the entry scan read the stage */
 #endif
 } RaySet;
+
+/* For each block k of BC_WORK_ITEM_LANES cache entries, the earliest t where an entry of block
+ * k or a later one may contribute: the sums at t < block_from[k] skip those blocks (per-segment
+ * pruning, as libfive prunes per region). Caches are filled in tile-list order, close to the
+ * order of support entry, so a root near the front sums the first blocks only. The entry taken
+ * is where q = 1 + 16 eps, moved out by 4 eps relative and 8 eps |b|, so that q as computed is
+ * still >= 1 + 4 eps before it: a skipped entry adds what the loops would have (0, or a weight
+ * of 0 in the bounds, support_may_reach), and the pixels are the same. */
+BC_FN void ray_cache_mark_blocks(RaySet* rs)
+{
+  real from = BC_REAL_MAX;
+  for (int k = BC_CACHE_BLOCKS - 1; k >= 0; --k) {
+    int end = (k + 1) * BC_WORK_ITEM_LANES < rs->count ? (k + 1) * BC_WORK_ITEM_LANES : rs->count;
+    for (int i = k * BC_WORK_ITEM_LANES; i < end; ++i) {
+      real b = rs->rec_b[i];
+      real reach2 = fmax(1 + 16 * BC_REAL_EPS - rs->rec_hq[i], (real)0) / rs->rec_inv_r2[i];
+      from = fmin(from, b - sqrt(reach2) * (1 + 4 * BC_REAL_EPS) - 8 * BC_REAL_EPS * fabs(b));
+    }
+    rs->block_from[k] = from;
+  }
+}
+
+/* Every block at every t: loops that must sum the whole cache (bench throughput's terms). */
+BC_FN void ray_cache_mark_all_blocks(RaySet* rs)
+{
+  for (int k = 0; k < BC_CACHE_BLOCKS; ++k) rs->block_from[k] = -BC_REAL_MAX;
+}
+
+/* The entries [0, n) of the cache that may contribute at some t <= tb. */
+BC_FN int ray_cache_reach(const RaySet* rs, real tb)
+{
+  int k = 0;
+  while (k * BC_WORK_ITEM_LANES < rs->count && rs->block_from[k] <= tb) ++k;
+  return k * BC_WORK_ITEM_LANES < rs->count ? k * BC_WORK_ITEM_LANES : rs->count;
+}
 
 BC_FN RayNode ray_cached(const RaySet* rs, int i)
 {
@@ -179,9 +226,6 @@ BC_FN void kernel_value_slope_masked(BC_CONSTANT const RenderParams* p, real q, 
  * the same loop with one sum per work-item (host/render/kernel_variant.h chooses per device).
  * Rounding differs between the two by the summation order alone, which the bounds' (n + 18) u
  * widening covers for any order. */
-#ifndef BC_WORK_ITEM_LANES
-#define BC_WORK_ITEM_LANES 8
-#endif
 #define BC_LANES BC_WORK_ITEM_LANES
 /* The per-ray kernels' attributes. BC_INTEL_VEC_LEN_HINT=1 asks Intel's CPU compiler not to
  * vectorise across work-items (rays diverge: Newton, windows, interval stacks), so that it
@@ -195,7 +239,8 @@ BC_FN void accum_cache(BC_CONSTANT const RenderParams* p, const RaySet* rs, real
 {
   real s1[BC_LANES], d1[BC_LANES], s2[BC_LANES], d2[BC_LANES];
   for (int l = 0; l < BC_LANES; ++l) s1[l] = d1[l] = s2[l] = d2[l] = 0;
-  int full = rs->count - rs->count % BC_LANES;
+  int reach = ray_cache_reach(rs, t);
+  int full = reach - reach % BC_LANES;
   for (int base = 0; base < full; base += BC_LANES)
     for (int l = 0; l < BC_LANES; ++l) {
       RayNode r = ray_cached(rs, base + l);
@@ -218,7 +263,7 @@ BC_FN void accum_cache(BC_CONSTANT const RenderParams* p, const RaySet* rs, real
     a->s2 += s2[l];
     a->d2 += d2[l];
   }
-  for (int i = full; i < rs->count; ++i) accum_point(p, a, ray_cached(rs, i), t);
+  for (int i = full; i < reach; ++i) accum_point(p, a, ray_cached(rs, i), t);
 }
 
 /* g = F(t) - T and dg/dt. */
@@ -426,7 +471,8 @@ BC_FN void accum_bound(BC_CONSTANT const RenderParams* p, BoundRounding br, RayN
 BC_FN void bound_cache_values(BC_CONSTANT const RenderParams* p, BoundRounding br, const RaySet* rs, real ta,
                               real tb, real* acc)
 {
-  int full = rs->count - rs->count % BC_LANES;
+  int reach = ray_cache_reach(rs, tb);
+  int full = reach - reach % BC_LANES;
   /* Caches shorter than the lanes (a few nodes a ray) skip the lanes' setup and reduction,
    * which cost more than their nodes did. */
   if (full > 0) {
@@ -471,7 +517,7 @@ BC_FN void bound_cache_values(BC_CONSTANT const RenderParams* p, BoundRounding b
       acc[4] = fmax(acc[4], lane[4][l]);
     }
   }
-  for (int i = full; i < rs->count; ++i) accum_bound(p, br, ray_cached(rs, i), ta, tb, 0, 0, acc);
+  for (int i = full; i < reach; ++i) accum_bound(p, br, ray_cached(rs, i), ta, tb, 0, 0, acc);
 }
 
 BC_FN void bound_pass(BC_CONSTANT const RenderParams* p, BoundRounding br, RaySet* rs, real ta, real tb, int pass,
@@ -480,7 +526,8 @@ BC_FN void bound_pass(BC_CONSTANT const RenderParams* p, BoundRounding br, RaySe
   if (!rs->streaming && pass == 0) {
     bound_cache_values(p, br, rs, ta, tb, acc);
   } else if (!rs->streaming) {
-    for (int i = 0; i < rs->count; ++i) accum_bound(p, br, ray_cached(rs, i), ta, tb, pass, f, acc);
+    int reach = ray_cache_reach(rs, tb);
+    for (int i = 0; i < reach; ++i) accum_bound(p, br, ray_cached(rs, i), ta, tb, pass, f, acc);
   } else {
     for (uint i = 0; i < rs->list_count; ++i) {
       RayNode r;
@@ -676,7 +723,8 @@ BC_FN vec3r field_normal(BC_CONSTANT const RenderParams* p, const RaySet* rs, re
   a.g1 = make_vec3r(0, 0, 0);
   a.g2 = make_vec3r(0, 0, 0);
   if (!rs->streaming) {
-    for (int i = 0; i < rs->count; ++i) accum_gradient(p, &rs->nodes[rs->node[i]], o, x, &a);
+    int reach = ray_cache_reach(rs, t);
+    for (int i = 0; i < reach; ++i) accum_gradient(p, &rs->nodes[rs->node[i]], o, x, &a);
   } else {
     for (uint i = 0; i < rs->list_count; ++i) accum_gradient(p, &rs->nodes[rs->list[i]], o, x, &a);
   }
@@ -768,7 +816,7 @@ BC_FN RayResult trace_ray_set(BC_CONSTANT const RenderParams* p, RaySet* rs)
   for (int window = 0;; ++window) {
     real hb, he, overflow;
     int n = BC_RAY_GATHER(rs, w0, BC_REAL_MAX, &hb, &he, &overflow);
-    int more = n > BC_RAY_CAPACITY;
+    int more = n > rs->count;
     rs->streaming = 0;
     real w1 = more ? overflow : he;
     if (more && !(w1 > w0)) {

@@ -39,6 +39,7 @@ void load_cache(__global const RayNode* caches, __global const uint* counts, uin
   rs->streaming = 0;
   rs->evaluations = 0;
   for (int i = 0; i < rs->count; ++i) ray_cache_put(rs, i, caches[r * BC_RAY_CAPACITY + i]);
+  ray_cache_mark_all_blocks(rs); /* bench throughput counts every cached term */
 }
 
 /* `evaluations` interval bounds of the field over consecutive segments of [t0, t1]. */

@@ -8,19 +8,21 @@
  * and this file undefines them. */
 
 /* Gathers the nodes whose support meets [w0, w1] into the cache; returns how many it saw,
- * more than the capacity when some did not fit. *overflow_begin is the earliest support
- * entry among those: the cache holds every node that meets [w0, *overflow_begin]. */
+ * more than rs->count when some were left out (past BC_RAY_WINDOW, or the capacity).
+ * *overflow_begin is the earliest support entry among those: the cache holds every node that
+ * meets [w0, *overflow_begin]. */
 BC_FN int BC_TS_NAME(ray_gather)(RaySet* rs, real w0, real w1, real* hull_begin, real* hull_end,
                                  real* overflow_begin)
 {
-  int n = 0;
+  int n = 0, stored = 0;
   real hb = BC_REAL_MAX, he = -BC_REAL_MAX, ob = BC_REAL_MAX;
   for (uint i = 0; i < rs->list_count; ++i) {
     real radius = BC_TS_NODE(rs, i).centre_radius.w;
-    if (n >= BC_RAY_CAPACITY) {
+    if (stored >= BC_RAY_WINDOW) {
       /* Tile lists run front to back by the depth where each support begins, and a point
-       * at depth z along the view axis lies at t >= z on the ray: once the cache is full,
-       * a node that begins beyond the overflow point, and every node after it, is not needed. */
+       * at depth z along the view axis lies at t >= z on the ray: once the window's share is
+       * taken, a node that begins beyond the overflow point, and every node after it, is not
+       * needed. */
       real key = BC_TS_KEY(rs, i); /* from the camera */
       if (key > 0 && key - rs->origin_t > ob + BC_REAL(1e-5) * (fabs(ob) + rs->origin_t + radius)) break;
     }
@@ -44,19 +46,22 @@ BC_FN int BC_TS_NAME(ray_gather)(RaySet* rs, real w0, real w1, real* hull_begin,
       he = fmax(he, hout);
     }
     if (h < solo * solo) guess = r.b - sqrt(solo * solo - h);
-    if (n < BC_RAY_CAPACITY) {
-      ray_cache_put(rs, n, r);
-      rs->hull_in[n] = hin;
-      rs->hull_out[n] = hout;
-      rs->guess[n] = guess;
-      rs->node[n] = BC_TS_INDEX(rs, i);
+    /* Past the window's share of the cache, only nodes already alive at w0 go in (they must:
+     * the window begins there); any other ends the window where it begins. */
+    if (stored < BC_RAY_WINDOW || (stored < BC_RAY_CAPACITY && r.b - reach <= w0)) {
+      ray_cache_put(rs, stored, r);
+      rs->hull_in[stored] = hin;
+      rs->hull_out[stored] = hout;
+      rs->guess[stored] = guess;
+      rs->node[stored] = BC_TS_INDEX(rs, i);
+      ++stored;
     } else {
       ob = fmin(ob, r.b - reach);
     }
     ++n;
   }
   *overflow_begin = ob;
-  rs->count = n < BC_RAY_CAPACITY ? n : BC_RAY_CAPACITY;
+  rs->count = stored;
   *hull_begin = hb;
   *hull_end = he;
   /* insertion sort by hull entry: caches are short, and mostly sorted already */
@@ -69,6 +74,7 @@ BC_FN int BC_TS_NAME(ray_gather)(RaySet* rs, real w0, real w1, real* hull_begin,
     }
     rs->order[k] = i;
   }
+  ray_cache_mark_blocks(rs);
   return n;
 }
 

@@ -162,5 +162,42 @@ TEST(RayCapacity, NoNodeIsDroppedWhenARayMeetsMoreThanTheCache)
   }
 }
 
+// A window ends after BC_RAY_WINDOW (32) nodes unless more are alive where it begins: a crowd of
+// 40 or 56 nodes alive at one point must all be cached (no streaming below the capacity), and a
+// ray through a chain of 120 weak nodes before a sphere crosses several windows to reach it.
+TEST(RayWindow, WindowsShorterThanTheCacheDropNoNode)
+{
+  struct Case {
+    std::string name;
+    Scene scene;
+  };
+  std::vector<Case> cases;
+  for (int count : {40, 56}) {
+    Scene s = crowd_scene(Crowd::DensePositive, count, 99u + count);
+    cases.push_back({s.source, s});
+  }
+  {
+    // Blob nodes of radius 0.5 every 0.05 along the view axis (about 20 alive at a point), each
+    // of strength 0.02 (their sum stays below T = 0.5), then a sphere of radius 1 behind them.
+    Scene s = basic_scene(BC_KERNEL_BLOB, BC_MODE_SUM, 0.5, 32, 9, 20);
+    s.source = "chain of 120 weak nodes before a sphere";
+    for (int k = 0; k < 120; ++k) s.nodes.push_back({{0.002 * k, 0.001 * k, 7.0 - 0.05 * k}, 0.5, 0.02});
+    s.nodes.push_back({{0, 0, -1.5}, 1.0, 1.0});
+    cases.push_back({s.source, s});
+  }
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    ReferenceHits ref = independent_reference(c.scene);
+    ASSERT_GT(ref.exact.hits, 40u) << "the surface must show";
+    RenderedImage img = render_device(c.scene);
+    ErrorReport e = compare_to_reference(c.scene, img, ref);
+    EXPECT_EQ(e.wrong, 0u) << "hit/miss " << e.wrong_hit_miss << ", later layer " << e.later_layer << ", off surface "
+                           << e.off_surface;
+    EXPECT_EQ(e.unresolved, 0u);
+    EXPECT_EQ(img.stats.streamed, 0u) << "fewer nodes than the capacity are alive at any point";
+    EXPECT_EQ(img.stats.hits, ref.exact.hits);
+  }
+}
+
 }  // namespace
 }  // namespace bc::test

@@ -110,6 +110,7 @@ void load_cache(const NativeInputs& in, size_t r, nb::RaySet& rs)
     const float* c = &in.ray_caches[(r * in.capacity + i) * 4];
     nb::ray_cache_put(&rs, i, {c[0], c[1], c[2], c[3]});
   }
+  nb::ray_cache_mark_all_blocks(&rs);  // every term counted, as the device's loops
 }
 }  // namespace
 
