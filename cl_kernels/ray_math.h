@@ -15,12 +15,13 @@
 #define BC_RAY_CAPACITY 64 /* nodes a ray keeps in private memory; past it, evaluation streams */
 #endif
 /* Nodes a window takes before it may end: past them the gather takes only nodes alive where the
- * window begins. A window of 32 needed 30-40% less time than one of 64 on SPH frames and dense
- * blocks (fewer nodes gathered and summed while the root lies near the front), where 16 or 24
- * ended too many windows before the surface. */
-#ifndef BC_RAY_WINDOW
-#define BC_RAY_WINDOW (BC_RAY_CAPACITY < 32 ? BC_RAY_CAPACITY : 32)
-#endif
+ * window begins. With the interval search a window of 32 needed 20-30% less time than one of 64
+ * on SPH frames and dense blocks (fewer nodes gathered, sorted and bounded while the root lies
+ * near the front; 16 or 24 ended too many windows before the surface). Newton alone gets the
+ * whole cache: each window without the root costs it several guesses, and SPH frames rendered
+ * 3-5x slower with windows of 32. */
+#define BC_RAY_WINDOW_OF(p) \
+  (BC_METHOD_OF(p) == BC_METHOD_NEWTON || BC_RAY_CAPACITY < 32 ? BC_RAY_CAPACITY : 32)
 #define BC_NEWTON_GUESSES 4    /* Blinn-style initial guesses tried per span cluster */
 #define BC_INTERVAL_STACK 48
 #ifndef BC_WORK_ITEM_LANES
@@ -815,7 +816,7 @@ BC_FN RayResult trace_ray_set(BC_CONSTANT const RenderParams* p, RaySet* rs)
   int sign = -1, r = BC_SEARCH_NONE;
   for (int window = 0;; ++window) {
     real hb, he, overflow;
-    int n = BC_RAY_GATHER(rs, w0, BC_REAL_MAX, &hb, &he, &overflow);
+    int n = BC_RAY_GATHER(rs, BC_RAY_WINDOW_OF(p), w0, BC_REAL_MAX, &hb, &he, &overflow);
     int more = n > rs->count;
     rs->streaming = 0;
     real w1 = more ? overflow : he;

@@ -8,17 +8,18 @@
  * and this file undefines them. */
 
 /* Gathers the nodes whose support meets [w0, w1] into the cache; returns how many it saw,
- * more than rs->count when some were left out (past BC_RAY_WINDOW, or the capacity).
+ * more than rs->count when some were left out (past `window` nodes, BC_RAY_WINDOW_OF, or
+ * the capacity).
  * *overflow_begin is the earliest support entry among those: the cache holds every node that
  * meets [w0, *overflow_begin]. */
-BC_FN int BC_TS_NAME(ray_gather)(RaySet* rs, real w0, real w1, real* hull_begin, real* hull_end,
+BC_FN int BC_TS_NAME(ray_gather)(RaySet* rs, int window, real w0, real w1, real* hull_begin, real* hull_end,
                                  real* overflow_begin)
 {
   int n = 0, stored = 0;
   real hb = BC_REAL_MAX, he = -BC_REAL_MAX, ob = BC_REAL_MAX;
   for (uint i = 0; i < rs->list_count; ++i) {
     real radius = BC_TS_NODE(rs, i).centre_radius.w;
-    if (stored >= BC_RAY_WINDOW) {
+    if (stored >= window) {
       /* Tile lists run front to back by the depth where each support begins, and a point
        * at depth z along the view axis lies at t >= z on the ray: once the window's share is
        * taken, a node that begins beyond the overflow point, and every node after it, is not
@@ -48,7 +49,7 @@ BC_FN int BC_TS_NAME(ray_gather)(RaySet* rs, real w0, real w1, real* hull_begin,
     if (h < solo * solo) guess = r.b - sqrt(solo * solo - h);
     /* Past the window's share of the cache, only nodes already alive at w0 go in (they must:
      * the window begins there); any other ends the window where it begins. */
-    if (stored < BC_RAY_WINDOW || (stored < BC_RAY_CAPACITY && r.b - reach <= w0)) {
+    if (stored < window || (stored < BC_RAY_CAPACITY && r.b - reach <= w0)) {
       ray_cache_put(rs, stored, r);
       rs->hull_in[stored] = hin;
       rs->hull_out[stored] = hout;

@@ -162,9 +162,10 @@ TEST(RayCapacity, NoNodeIsDroppedWhenARayMeetsMoreThanTheCache)
   }
 }
 
-// A window ends after BC_RAY_WINDOW (32) nodes unless more are alive where it begins: a crowd of
-// 40 or 56 nodes alive at one point must all be cached (no streaming below the capacity), and a
-// ray through a chain of 120 weak nodes before a sphere crosses several windows to reach it.
+// With the interval search a window ends after 32 nodes (ray_math.h, BC_RAY_WINDOW_OF) unless
+// more are alive where it begins: a crowd of 40 or 56 nodes alive at one point must all be
+// cached (no streaming below the capacity), and a ray through a chain of 120 weak nodes before a
+// sphere crosses several windows to reach it.
 TEST(RayWindow, WindowsShorterThanTheCacheDropNoNode)
 {
   struct Case {
