@@ -103,8 +103,16 @@ BC_FN int BC_RF_NAME(settle_root)(BC_CONSTANT const RenderParams* p, BC_RF_STATE
     if (found) {
       int budget = p->interval_budget;
       real tol = fmax((real)p->hit_tolerance, t_resolution(*root));
-      real before = *root - tol, unused;
-      int earlier = before > A ? BC_RF_NAME(interval_search)(p, rs, A, before, s0, &budget, &res->flags, &unused) : BC_SEARCH_NONE;
+      real before = *root - tol, first;
+      int earlier = before > A ? BC_RF_NAME(interval_search)(p, rs, A, before, s0, &budget, &res->flags, &first) : BC_SEARCH_NONE;
+      if (earlier == BC_SEARCH_FOUND) {
+        /* A crossing before Newton's root: the search isolated the first one front to back,
+         * as the search over [A, B] below would. */
+        res->flags |= BC_FLAG_FELL_BACK;
+        res->status = BC_STATUS_INTERVAL;
+        *root = first;
+        return BC_SEARCH_FOUND;
+      }
       if (earlier == BC_SEARCH_NONE) {
         real g, dg;
         BC_RF_FIELD_AT(p, rs, fmin(*root + tol, B), &g, &dg);

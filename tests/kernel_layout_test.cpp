@@ -47,23 +47,11 @@ TEST(KernelLayout, ChosenFromPlatformAndTypeTheSameEveryTime)
   EXPECT_EQ(pocl.work_item_lanes, 8);
   EXPECT_NE(pocl.reason.find("PoCL"), std::string::npos) << pocl.reason;
   EXPECT_EQ(pocl.intel_vec_len_hint, 0);
-  // The measured table: Intel's CPU runtime vectorises across work-items with 1 lane, but for
-  // poly6, which runs faster with intel_vec_len_hint(1) and 8 lanes.
-  KernelLayout intel = kernel_layout_for("Intel(R) OpenCL", "CPU", BC_KERNEL_POLY6);
+  // The measured table: Intel's CPU runtime, with intel_vec_len_hint(1) and 8 lanes.
+  KernelLayout intel = kernel_layout_for("Intel(R) OpenCL", "CPU");
   EXPECT_EQ(intel.work_item_lanes, 8);
   EXPECT_EQ(intel.intel_vec_len_hint, 1);
-  EXPECT_NE(intel.reason.find("Intel CPU, poly6"), std::string::npos) << intel.reason;
-  KernelLayout intel_any = kernel_layout_for("Intel(R) OpenCL", "CPU");
-  EXPECT_EQ(intel_any.work_item_lanes, 1);
-  EXPECT_EQ(intel_any.intel_vec_len_hint, 0);
-  EXPECT_NE(intel_any.reason.find("across work-items"), std::string::npos) << intel_any.reason;
-  for (int kernel : {BC_KERNEL_CUBIC, BC_KERNEL_BLOB, BC_KERNEL_WYVILL, BC_KERNEL_BLINN}) {
-    EXPECT_EQ(kernel_layout_for("Intel(R) OpenCL", "CPU", kernel).intel_vec_len_hint, 0) << kernel;
-    EXPECT_EQ(kernel_layout_for("Intel(R) OpenCL", "CPU", kernel).work_item_lanes, 1) << kernel;
-  }
-  for (int kernel : {BC_KERNEL_POLY6, BC_KERNEL_CUBIC, BC_KERNEL_BLOB, BC_KERNEL_WYVILL, BC_KERNEL_BLINN})
-    EXPECT_EQ(kernel_layout_for("Portable Computing Language", "CPU", kernel).work_item_lanes, 8) << kernel;
-  EXPECT_EQ(kernel_layout_for("NVIDIA CUDA", "GPU", BC_KERNEL_POLY6).work_item_lanes, 1);
+  EXPECT_NE(intel.reason.find("Intel CPU"), std::string::npos) << intel.reason;
   KernelLayout gpu = kernel_layout_for("NVIDIA CUDA", "GPU");
   EXPECT_EQ(gpu.work_item_lanes, 1);
   EXPECT_EQ(gpu.intel_vec_len_hint, 0);

@@ -135,7 +135,7 @@ std::vector<ThroughputRow> run_throughput(ClRuntime& rt, const ThroughputWorkloa
                                                 {"BC_MODE", std::to_string(BC_MODE_SUM)},
                                                 {"BC_METHOD", std::to_string(BC_METHOD_NEWTON_INTERVAL)},
                                                 {"BC_RAY_CAPACITY", std::to_string(kCapacity)}};
-  add_layout_defines(kernel_layout(rt.device_info(), BC_KERNEL_BLOB), defines);  // the render's layout for blob
+  add_layout_defines(kernel_layout(rt.device_info()), defines);  // the render's layout
   cl_program program = rt.program("term_throughput.cl", defines);
   ClBuffer params, nodes, points, dir_buf, caches, counts, spans, out_brute, out_hot, out_bound;
   size_t total = 0;

@@ -23,13 +23,14 @@ int override_from(const char* name, std::initializer_list<int> allowed, const ch
 
 }  // namespace
 
-KernelLayout kernel_layout_for(const std::string& platform, const std::string& type, int field_kernel)
+KernelLayout kernel_layout_for(const std::string& platform, const std::string& type)
 {
-  // Measured (README, "More than one OpenCL"): on this Xeon, PoCL is fastest with 8 lanes.
-  // Intel's CPU runtime: across work-items with 1 lane (its own way) on the SPH frames, the SPH
-  // bunny (cubic) and bench scale's blocks (blob), where the interval bounds' loop runs several
-  // times faster than with the hint; with intel_vec_len_hint(1) and 8 lanes on the dense poly6
-  // cluster (1.5x faster there). Profiles not measured (wyvill, blinn) get the runtime's way.
+  // Measured (README, "More than one OpenCL"): on this Xeon, PoCL is fastest with 8 lanes, and
+  // so is Intel's CPU runtime with intel_vec_len_hint(1) (one work-item per SIMD thread) for
+  // every profile since the caches' block pruning and windows of 32 (fbcc2b1): SPH frames (cubic)
+  // 1.2-1.8x, bench scale's blocks (blob) 1.5-2x and the default scene (poly6) 1.3x faster than
+  // across work-items with 1 lane, which had been faster on the SPH frames and the blocks before
+  // (the rule then depended on the field's profile).
   // Tile staging (cl_kernels/tile_stage.h) stays off everywhere: on both CPU runtimes the
   // staged scans measured no faster than the global ones (README, the table), within the noise
   // of a loaded machine; $BLOBCAST_TILE_STAGING turns it on.
@@ -37,12 +38,9 @@ KernelLayout kernel_layout_for(const std::string& platform, const std::string& t
   bool intel_cpu = platform.find("Intel(R) OpenCL") != std::string::npos && type == "CPU";
   if (platform.find("Portable Computing Language") != std::string::npos && type == "CPU") {
     k.reason = "PoCL CPU: vectorises loops inside a work-item";
-  } else if (intel_cpu && field_kernel == BC_KERNEL_POLY6) {
-    k.intel_vec_len_hint = 1;
-    k.reason = "Intel CPU, poly6: intel_vec_len_hint(1), loops inside a work-item vectorised (measured table)";
   } else if (intel_cpu) {
-    k.work_item_lanes = 1;
-    k.reason = "Intel CPU: vectorised across work-items (measured table)";
+    k.intel_vec_len_hint = 1;
+    k.reason = "Intel CPU: intel_vec_len_hint(1), loops inside a work-item vectorised (measured table)";
   } else {
     k.work_item_lanes = 1;
     k.reason = platform + " " + type + ": vectorises across work-items";
@@ -50,9 +48,9 @@ KernelLayout kernel_layout_for(const std::string& platform, const std::string& t
   return k;
 }
 
-KernelLayout kernel_layout(const DeviceInfo& device, int field_kernel)
+KernelLayout kernel_layout(const DeviceInfo& device)
 {
-  KernelLayout k = kernel_layout_for(device.platform, device.type, field_kernel);
+  KernelLayout k = kernel_layout_for(device.platform, device.type);
   int lanes = override_from("BLOBCAST_WORK_ITEM_LANES", {1, 2, 4, 8, 16}, "partial sums per work-item");
   int hint = override_from("BLOBCAST_INTEL_VEC_LEN_HINT", {0, 1, 4, 8, 16}, "0: no intel_vec_len_hint attribute");
   int stage = override_from("BLOBCAST_TILE_STAGING", {0, 16, 64, 256, 1024}, "0: none, else nodes staged per tile");
@@ -94,14 +92,6 @@ std::string layout_summary(const KernelLayout& layout)
          " (" + layout.reason + ")";
 }
 
-std::string device_layout_summary(const DeviceInfo& device)
-{
-  KernelLayout any = kernel_layout(device), poly6 = kernel_layout(device, BC_KERNEL_POLY6);
-  std::string line = layout_summary(any);
-  if (poly6.work_item_lanes != any.work_item_lanes || poly6.intel_vec_len_hint != any.intel_vec_len_hint ||
-      poly6.tile_stage_capacity != any.tile_stage_capacity)
-    line += "; poly6: " + layout_summary(poly6);
-  return line;
-}
+std::string device_layout_summary(const DeviceInfo& device) { return layout_summary(kernel_layout(device)); }
 
 }  // namespace bc

@@ -3,11 +3,11 @@
 // BC_WORK_ITEM_LANES partial sums inside one work-item, and for Intel's CPU compiler
 // BC_INTEL_VEC_LEN_HINT (the kernel attribute intel_vec_len_hint(N); 1: one work-item per SIMD
 // thread). PoCL's CPU drivers vectorise loops inside a work-item, so 8 lanes there fill the SIMD
-// unit. Intel's CPU compiler vectorises across work-items unless told not to. Which is faster
-// there depends on the field's profile (README, "More than one OpenCL", the measured table):
-// with the hint and 8 lanes for poly6, across work-items with 1 lane for the others. Implementations that can only vectorise across work-items (GPUs) get
-// 1 lane: in-item lanes would only cost registers. Chosen from the platform, the device type and
-// the profile, deterministically; $BLOBCAST_WORK_ITEM_LANES (1, 2, 4, 8 or 16) and
+// unit. Intel's CPU compiler vectorises across work-items unless told not to; with the hint and
+// 8 lanes it ran every profile measured faster (README, "More than one OpenCL", the measured
+// table). Implementations that can only vectorise across work-items (GPUs) get
+// 1 lane: in-item lanes would only cost registers. Chosen from the platform and the device type,
+// deterministically; $BLOBCAST_WORK_ITEM_LANES (1, 2, 4, 8 or 16) and
 // $BLOBCAST_INTEL_VEC_LEN_HINT (0: none, or 1, 4, 8, 16) override it. The render kernel's tile
 // staging likewise, from the measured table, and $BLOBCAST_TILE_STAGING (0: none, or a
 // capacity 16, 64, 256, 1024) overrides it; a capacity is cut to what the device's local
@@ -31,14 +31,10 @@ struct KernelLayout {
 // Local memory per staged node: the Node, its depth key and its index.
 constexpr int kTileStageBytesPerNode = 40;
 
-// Any profile: the layout of a kernel built for every profile (bench throughput's blob, say).
-constexpr int kAnyFieldKernel = -1;
-// From the device and the field's profile (BC_KERNEL_*), then the overrides (a bad override
-// fails naming the variable).
-KernelLayout kernel_layout(const DeviceInfo& device, int field_kernel = kAnyFieldKernel);
-// The rule itself: platform name, device type ("CPU", "GPU", ...) and profile, no override.
-KernelLayout kernel_layout_for(const std::string& platform, const std::string& type,
-                               int field_kernel = kAnyFieldKernel);
+// From the device, then the overrides (a bad override fails naming the variable).
+KernelLayout kernel_layout(const DeviceInfo& device);
+// The rule itself: platform name and device type ("CPU", "GPU", ...), no override.
+KernelLayout kernel_layout_for(const std::string& platform, const std::string& type);
 // The layout's build-time defines, added to a kernel variant's (the loop layout only: the
 // render's staging define needs a work-group per tile, which the renderer adds).
 void add_layout_defines(const KernelLayout& layout, std::map<std::string, std::string>& defines);
@@ -46,7 +42,7 @@ void add_layout_defines(const KernelLayout& layout, std::map<std::string, std::s
 void add_tile_staging_define(const KernelLayout& layout, std::map<std::string, std::string>& defines);
 // One line for `blobcast devices`: "8 work-item lanes (PoCL CPU: ...)".
 std::string layout_summary(const KernelLayout& layout);
-// The device's layouts for `blobcast devices`: the general one, and poly6's where it differs.
+// The device's layout for `blobcast devices`.
 std::string device_layout_summary(const DeviceInfo& device);
 
 }  // namespace bc

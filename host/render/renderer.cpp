@@ -124,7 +124,7 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
   auto t_build = Clock::now();
   std::map<std::string, std::string> defines = variant_defines(fs, stats.longest_list);
   // The device's loop layout (kernel_layout.h): part of the variant, so it shows in the log.
-  KernelLayout layout = kernel_layout(runtime_.device_info(), p.kernel_family);
+  KernelLayout layout = kernel_layout(runtime_.device_info());
   add_layout_defines(layout, defines);
   size_t ts = static_cast<size_t>(p.tile_size);
   bool tile_groups = ts * ts <= runtime_.max_work_group_size();
