@@ -313,13 +313,6 @@ TEST(DeviceNodes, SceneWithNodesOrNoScaleIsRefused)
 namespace bc::test {
 namespace {
 
-std::string file_bytes(const std::filesystem::path& p)
-{
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // `render --binning device` bins on the device and prints its time; --binning host gives the
 // same PNG; the default (auto) bins 10^3 nodes on the host and the image is the same again.

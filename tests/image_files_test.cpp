@@ -6,6 +6,7 @@
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenImageIO/imageio.h>
+#include <zlib.h>
 
 #include <chrono>
 #include <cmath>
@@ -108,6 +109,76 @@ TEST(ImageFiles, PngKeepsAlphaWhereSomePixelIsNotOpaque)
   ASSERT_TRUE(in) << OIIO::geterror();
   EXPECT_EQ(in->spec().nchannels, 4);
   EXPECT_EQ(read_png_rgba8((d / "a.png").string()).rgba, rgba);
+}
+
+// A PNG file checked as zlib sees it, which libpng does not (it stops inflating once it has the
+// rows, before the stream's Adler-32): every chunk's CRC, and the IDAT data one zlib stream that
+// inflates to its end (Z_STREAM_END: the Adler-32 matched) to `raw_bytes`. "" when it does.
+std::string png_container_problem(const std::string& path, size_t raw_bytes)
+{
+  std::string f = file_bytes(path), idat;
+  auto be32 = [&](size_t at) {
+    return uint32_t(uint8_t(f[at])) << 24 | uint32_t(uint8_t(f[at + 1])) << 16 | uint32_t(uint8_t(f[at + 2])) << 8 |
+           uint32_t(uint8_t(f[at + 3]));
+  };
+  size_t at = 8;
+  bool ended = false;
+  while (at + 12 <= f.size() && !ended) {
+    uint32_t n = be32(at);
+    if (at + 12 + n > f.size()) return "a chunk runs past the end of the file";
+    const auto* type = reinterpret_cast<const Bytef*>(f.data() + at + 4);
+    if (crc32(0, type, 4 + n) != be32(at + 8 + n)) return "CRC mismatch in chunk " + f.substr(at + 4, 4);
+    if (f.compare(at + 4, 4, "IDAT") == 0) idat += f.substr(at + 8, n);
+    ended = f.compare(at + 4, 4, "IEND") == 0;
+    at += 12 + n;
+  }
+  if (!ended || at != f.size()) return "no IEND at the end";
+  std::vector<uint8_t> raw(raw_bytes + 1);
+  z_stream z{};
+  inflateInit(&z);
+  z.next_in = reinterpret_cast<Bytef*>(idat.data());
+  z.avail_in = static_cast<uInt>(idat.size());
+  z.next_out = raw.data();
+  z.avail_out = static_cast<uInt>(raw.size());
+  int rc = inflate(&z, Z_FINISH);
+  size_t out = z.total_out;
+  inflateEnd(&z);
+  if (rc != Z_STREAM_END) return "the image data is not one complete zlib stream (inflate: " + std::to_string(rc) + ")";
+  if (out != raw_bytes) return "inflates to " + std::to_string(out) + " bytes, not " + std::to_string(raw_bytes);
+  return "";
+}
+
+// The rows deflated in several parts (threads), each its own deflate run: one zlib stream that
+// libpng and OpenImageIO both decode to the same bytes, opaque (RGB) and not (RGBA), with parts
+// of one row and of uneven sizes.
+TEST(ImageFiles, PngDeflatedInPartsReadsBackWhole)
+{
+  fs::path d = temp_dir("image_files_png_parts");
+  const int w = 37, h = 23;
+  for (bool opaque : {true, false}) {
+    std::vector<uint8_t> rgba(w * h * 4);
+    for (size_t k = 0; k < rgba.size(); ++k) rgba[k] = static_cast<uint8_t>((k * k) % 251 + (k / 97));
+    for (size_t k = 3; k < rgba.size(); k += 4) rgba[k] = opaque ? 255 : static_cast<uint8_t>(k % 256);
+    for (int threads : {1, 2, 3, 5, h}) {
+      std::string path = (d / ("p" + std::to_string(threads) + (opaque ? "rgb" : "rgba") + ".png")).string();
+      write_png_rgba8(path, w, h, rgba.data(), kPngZlibLevel, true, threads);
+      EXPECT_EQ(png_container_problem(path, static_cast<size_t>(h) * (1 + w * (opaque ? 3 : 4))), "")
+          << threads << " parts";
+      std::vector<uint8_t> back = read_png_rgba8(path).rgba;
+      EXPECT_EQ(back, rgba) << threads << " parts, " << (opaque ? "RGB" : "RGBA");
+      OIIO::ImageSpec config;  // the file's alpha as it is: OpenImageIO would premultiply by it
+      config.attribute("oiio:UnassociatedAlpha", 1);
+      auto in = OIIO::ImageInput::open(path, &config);
+      ASSERT_TRUE(in) << OIIO::geterror();
+      EXPECT_EQ(in->spec().nchannels, opaque ? 3 : 4);
+      std::vector<uint8_t> oiio(static_cast<size_t>(w) * h * in->spec().nchannels);
+      ASSERT_TRUE(in->read_image(0, 0, 0, in->spec().nchannels, OIIO::TypeDesc::UINT8, oiio.data())) << in->geterror();
+      size_t differ = 0;
+      for (size_t p = 0; p < static_cast<size_t>(w) * h; ++p)
+        for (int c = 0; c < in->spec().nchannels; ++c) differ += oiio[p * in->spec().nchannels + c] != rgba[p * 4 + c];
+      EXPECT_EQ(differ, 0u) << threads << " parts through OpenImageIO";
+    }
+  }
 }
 
 TEST(ImageFiles, ExrKeepsEveryChannelUnderEveryLosslessCompression)

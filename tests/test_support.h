@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <memory>
+#include <sstream>
 #include <string>
 
 #include "cl/cl_runtime.h"
@@ -56,6 +58,15 @@ inline std::filesystem::path fresh_output_dir(const std::string& name)
   return d;
 }
 #endif
+
+// A file's bytes ("" when it cannot be read).
+inline std::string file_bytes(const std::filesystem::path& p)
+{
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
 
 inline bool is_hit(const PixelResult& p) { return p.status == BC_STATUS_NEWTON || p.status == BC_STATUS_INTERVAL; }
 
