@@ -24,9 +24,7 @@
   (BC_METHOD_OF(p) == BC_METHOD_NEWTON || BC_RAY_CAPACITY < 32 ? BC_RAY_CAPACITY : 32)
 #define BC_NEWTON_GUESSES 4    /* Blinn-style initial guesses tried per span cluster */
 #define BC_INTERVAL_STACK 48
-#ifndef BC_WORK_ITEM_LANES
-#define BC_WORK_ITEM_LANES 8
-#endif
+#include "lanes.h"
 #define BC_CACHE_BLOCKS ((BC_RAY_CAPACITY + BC_WORK_ITEM_LANES - 1) / BC_WORK_ITEM_LANES)
 
 typedef struct {
@@ -180,53 +178,22 @@ BC_FN void accum_point(BC_CONSTANT const RenderParams* p, FieldAccum* a, RayNode
   }
 }
 
-/* k(q) and dk/dq without a branch on q >= 1 (both 0 there): selects only, so a loop of
- * these over a ray's node cache vectorises (ray_math.h, accum_cache). */
-BC_FN void kernel_value_slope_masked(BC_CONSTANT const RenderParams* p, real q, real* k, real* dk)
-{
-  real inside = q < 1 ? (real)1 : (real)0;
-  real u = fmax(1 - q, (real)0);
-  switch (BC_KERNEL_OF(p)) {
-    case BC_KERNEL_POLY6:
-      *k = u * u * u;
-      *dk = -3 * u * u;
-      return;
-    case BC_KERNEL_BLOB:
-      *k = u * u;
-      *dk = -2 * u;
-      return;
-    case BC_KERNEL_WYVILL:
-      *k = inside * (1 + q * (BC_REAL(-22.0 / 9.0) + q * (BC_REAL(17.0 / 9.0) - BC_REAL(4.0 / 9.0) * q)));
-      *dk = inside * (BC_REAL(-22.0 / 9.0) + q * (BC_REAL(34.0 / 9.0) - BC_REAL(12.0 / 9.0) * q));
-      return;
-    case BC_KERNEL_CUBIC: {
-      real sigma = 2 * sqrt(fmin(q, (real)1));
-      real v = fmax(2 - sigma, (real)0);
-      real near_centre = sigma <= 1 ? (real)1 : (real)0;
-      *k = near_centre * (1 - BC_REAL(1.5) * sigma * sigma + BC_REAL(0.75) * sigma * sigma * sigma) +
-           (1 - near_centre) * BC_REAL(0.25) * v * v * v;
-      *dk = near_centre * (-6 + BC_REAL(4.5) * sigma) +
-            (1 - near_centre) * (BC_REAL(-1.5) * v * v / fmax(sigma, (real)1));
-      return;
-    }
-    case BC_KERNEL_BLINN: {
-      real e = exp(-(real)p->sharpness * fmin(q, (real)1));
-      *k = inside * (e - (real)p->blinn_floor) / (1 - (real)p->blinn_floor);
-      *dk = inside * -(real)p->sharpness * e / (1 - (real)p->blinn_floor);
-      return;
-    }
-  }
-  *k = 0, *dk = 0; /* unreachable: the switch lists every family */
-}
+/* kernel_value_slope_masked (one node) and kernel_value_slope_lanes (a lanes_t of nodes). */
+#define BC_MP_T real
+#define BC_MP_NAME kernel_value_slope_masked
+#include "masked_profile.inc"
+#define BC_MP_T lanes_t
+#define BC_MP_NAME kernel_value_slope_lanes
+#include "masked_profile.inc"
 
-/* The cache's sum in BC_LANES independent partial sums: no dependence between lanes and no
- * branch per node, so a compiler that vectorises loops inside one work-item (PoCL's LLVM, the
- * host's C++) vectorises it. An implementation that vectorises across work-items (Intel's CPU
- * runtime, GPUs) spreads the work-items over its SIMD lanes instead, where 8 partial sums per
- * work-item only add registers (9 x 8 for the bounds: they spill); it gets BC_WORK_ITEM_LANES=1,
- * the same loop with one sum per work-item (host/render/kernel_variant.h chooses per device).
- * Rounding differs between the two by the summation order alone, which the bounds' (n + 18) u
- * widening covers for any order. */
+/* The cache's sum in BC_LANES independent partial sums, one lanes_t (lanes.h: floatN), no branch
+ * per node: explicit vectors, which every compiler turns into SIMD code. Written as loops over
+ * arrays of lanes instead, PoCL's LLVM vectorised them and Intel's CPU compiler did not (1 and 8
+ * lanes took it the same time; with lanes_t its SPH frames ran 2.3x faster, PoCL's 1.2x). A
+ * device that vectorises across work-items (GPUs) gets BC_WORK_ITEM_LANES=1, lanes_t = real, one
+ * sum per work-item (host/render/kernel_layout.cpp chooses per device). Rounding differs between
+ * layouts by the summation order alone, which the bounds' (n + 18) u widening covers for any
+ * order; the lanes are summed in lane order. */
 #define BC_LANES BC_WORK_ITEM_LANES
 /* The per-ray kernels' attributes. BC_INTEL_VEC_LEN_HINT=1 asks Intel's CPU compiler not to
  * vectorise across work-items (rays diverge: Newton, windows, interval stacks), so that it
@@ -238,31 +205,37 @@ BC_FN void kernel_value_slope_masked(BC_CONSTANT const RenderParams* p, real q, 
 #endif
 BC_FN void accum_cache(BC_CONSTANT const RenderParams* p, const RaySet* rs, real t, FieldAccum* a)
 {
-  real s1[BC_LANES], d1[BC_LANES], s2[BC_LANES], d2[BC_LANES];
-  for (int l = 0; l < BC_LANES; ++l) s1[l] = d1[l] = s2[l] = d2[l] = 0;
+  lanes_t s1 = 0, d1 = 0, s2 = 0, d2 = 0;
   int reach = ray_cache_reach(rs, t);
   int full = reach - reach % BC_LANES;
-  for (int base = 0; base < full; base += BC_LANES)
-    for (int l = 0; l < BC_LANES; ++l) {
-      RayNode r = ray_cached(rs, base + l);
-      real dt = t - r.b;
-      real q = dt * dt * r.inv_r2 + r.hq;
-      real k, dk;
-      kernel_value_slope_masked(p, q, &k, &dk);
-      k *= r.s;
-      dk *= r.s * 2 * dt * r.inv_r2;
-      s1[l] += k;
-      d1[l] += dk;
-      if (BC_MODE_OF(p) == BC_MODE_RATIO) {
-        s2[l] += k * k;
-        d2[l] += 2 * k * dk;
-      }
+  for (int base = 0; base < full; base += BC_LANES) {
+    lanes_t b = BC_LANES_LOAD(rs->rec_b + base), inv_r2 = BC_LANES_LOAD(rs->rec_inv_r2 + base);
+    lanes_t hq = BC_LANES_LOAD(rs->rec_hq + base), sv = BC_LANES_LOAD(rs->rec_s + base);
+    lanes_t dt = t - b;
+    lanes_t q = dt * dt * inv_r2 + hq;
+    lanes_t k, dk;
+    kernel_value_slope_lanes(p, q, &k, &dk);
+    k *= sv;
+    dk *= sv * 2 * dt * inv_r2;
+    s1 += k;
+    d1 += dk;
+    if (BC_MODE_OF(p) == BC_MODE_RATIO) {
+      s2 += k * k;
+      d2 += 2 * k * dk;
     }
-  for (int l = 0; l < BC_LANES; ++l) {
-    a->s1 += s1[l];
-    a->d1 += d1[l];
-    a->s2 += s2[l];
-    a->d2 += d2[l];
+  }
+  if (full > 0) { /* the lanes' sums in lane order */
+    real l1[BC_LANES], m1[BC_LANES], l2[BC_LANES], m2[BC_LANES];
+    BC_LANES_STORE(s1, l1);
+    BC_LANES_STORE(d1, m1);
+    BC_LANES_STORE(s2, l2);
+    BC_LANES_STORE(d2, m2);
+    for (int l = 0; l < BC_LANES; ++l) {
+      a->s1 += l1[l];
+      a->d1 += m1[l];
+      a->s2 += l2[l];
+      a->d2 += m2[l];
+    }
   }
   for (int i = full; i < reach; ++i) accum_point(p, a, ray_cached(rs, i), t);
 }
@@ -466,9 +439,8 @@ BC_FN void accum_bound(BC_CONSTANT const RenderParams* p, BoundRounding br, RayN
   acc[2] += m;
 }
 
-/* Pass 0 over the cache in BC_LANES independent partial sums, without branches. node_bound's
- * body is written out here, and the lanes are plain arrays: through a call (even always_inline)
- * PoCL's vectoriser left the loop scalar, and the dense 10^4 block rendered 1.6-2x slower. */
+/* Pass 0 over the cache in BC_LANES independent partial sums (lanes_t), without branches:
+ * node_bound's body and interval_mul written out on lanes_t. */
 BC_FN void bound_cache_values(BC_CONSTANT const RenderParams* p, BoundRounding br, const RaySet* rs, real ta,
                               real tb, real* acc)
 {
@@ -477,45 +449,42 @@ BC_FN void bound_cache_values(BC_CONSTANT const RenderParams* p, BoundRounding b
   /* Caches shorter than the lanes (a few nodes a ray) skip the lanes' setup and reduction,
    * which cost more than their nodes did. */
   if (full > 0) {
-    real lane[BC_BOUND_SUMS][BC_LANES];
-    for (int a = 0; a < BC_BOUND_SUMS; ++a)
-      for (int l = 0; l < BC_LANES; ++l) lane[a][l] = 0;
-    for (int base = 0; base < full; base += BC_LANES)
-      for (int l = 0; l < BC_LANES; ++l) {
-        RayNode r = ray_cached(rs, base + l);
-        real d_near = clamp(r.b, ta, tb) - r.b;
-        real d_far = fmax(fabs(ta - r.b), fabs(tb - r.b));
-        real qmin = d_near * d_near * r.inv_r2 + r.hq;
-        real qmax = d_far * d_far * r.inv_r2 + r.hq;
-        real k_near, k_far, s_near, s_far;
-        kernel_value_slope_masked(p, qmin, &k_near, &s_near);
-        kernel_value_slope_masked(p, qmax, &k_far, &s_far);
-        k_near *= r.s, k_far *= r.s, s_near *= r.s, s_far *= r.s;
-        real klo = fmin(k_near, k_far), khi = fmax(k_near, k_far);
-        Interval slope, dq;
-        slope.lo = fmin(s_near, s_far);
-        slope.hi = fmax(s_near, s_far);
-        dq.lo = 2 * (ta - r.b) * r.inv_r2;
-        dq.hi = 2 * (tb - r.b) * r.inv_r2;
-        Interval d = interval_mul(slope, dq);
-        real weight = (support_may_reach(qmin) ? (real)1 : (real)0) * fabs(r.s);
-        lane[0][l] += klo;
-        lane[1][l] += khi;
-        if (BC_MODE_OF(p) == BC_MODE_RATIO) {
-          lane[2][l] += klo * klo;
-          lane[3][l] += khi * khi;
-          lane[4][l] = fmax(lane[4][l], khi);
-          lane[9][l] += weight * khi;
-        }
-        lane[5][l] += d.lo;
-        lane[6][l] += d.hi;
-        lane[7][l] += weight;
-        lane[8][l] += weight * fmax(fabs(dq.lo), fabs(dq.hi));
+    lanes_t lane[BC_BOUND_SUMS];
+    for (int a = 0; a < BC_BOUND_SUMS; ++a) lane[a] = 0;
+    for (int base = 0; base < full; base += BC_LANES) {
+      lanes_t b = BC_LANES_LOAD(rs->rec_b + base), inv_r2 = BC_LANES_LOAD(rs->rec_inv_r2 + base);
+      lanes_t hq = BC_LANES_LOAD(rs->rec_hq + base), sv = BC_LANES_LOAD(rs->rec_s + base);
+      lanes_t d_near = clamp(b, (lanes_t)ta, (lanes_t)tb) - b;
+      lanes_t d_far = fmax(fabs(ta - b), fabs(tb - b));
+      lanes_t qmin = d_near * d_near * inv_r2 + hq;
+      lanes_t qmax = d_far * d_far * inv_r2 + hq;
+      lanes_t k_near, k_far, s_near, s_far;
+      kernel_value_slope_lanes(p, qmin, &k_near, &s_near);
+      kernel_value_slope_lanes(p, qmax, &k_far, &s_far);
+      k_near *= sv, k_far *= sv, s_near *= sv, s_far *= sv;
+      lanes_t klo = fmin(k_near, k_far), khi = fmax(k_near, k_far);
+      /* interval_mul of the slope's range and dq/dt's */
+      lanes_t slo = fmin(s_near, s_far), shi = fmax(s_near, s_far);
+      lanes_t dqlo = 2 * (ta - b) * inv_r2, dqhi = 2 * (tb - b) * inv_r2;
+      lanes_t p0 = slo * dqlo, p1 = slo * dqhi, p2 = shi * dqlo, p3 = shi * dqhi;
+      lanes_t weight = select((lanes_t)0, (lanes_t)1, qmin < 1 + 4 * BC_REAL_EPS) * fabs(sv);
+      lane[0] += klo;
+      lane[1] += khi;
+      if (BC_MODE_OF(p) == BC_MODE_RATIO) {
+        lane[2] += klo * klo;
+        lane[3] += khi * khi;
+        lane[4] = fmax(lane[4], khi);
+        lane[9] += weight * khi;
       }
-    for (int l = 0; l < BC_LANES; ++l) {
-      for (int a = 0; a < BC_BOUND_SUMS; ++a)
-        if (a != 4) acc[a] += lane[a][l];
-      acc[4] = fmax(acc[4], lane[4][l]);
+      lane[5] += fmin(fmin(p0, p1), fmin(p2, p3));
+      lane[6] += fmax(fmax(p0, p1), fmax(p2, p3));
+      lane[7] += weight;
+      lane[8] += weight * fmax(fabs(dqlo), fabs(dqhi));
+    }
+    for (int a = 0; a < BC_BOUND_SUMS; ++a) { /* the lanes' sums in lane order */
+      real l[BC_LANES];
+      BC_LANES_STORE(lane[a], l);
+      for (int k = 0; k < BC_LANES; ++k) acc[a] = a == 4 ? fmax(acc[a], l[k]) : acc[a] + l[k];
     }
   }
   for (int i = full; i < reach; ++i) accum_bound(p, br, ray_cached(rs, i), ta, tb, 0, 0, acc);

@@ -41,6 +41,7 @@ inline vec3r& operator-=(vec3r& a, vec3r b) { return a = a - b; }
 inline float dot(vec3r a, vec3r b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 using NodeT = ::Node;
 #include "core/opencl_builtin_standins.inc"  // inside this namespace: copies of its own
+#include "core/real_lanes_standin.inc"
 #include "field_kernels.h"
 #include "ray_math.h"
 #include "term_loop.h"

@@ -18,3 +18,5 @@ using std::sqrt;
 inline real fmax(real a, real b) { return b > a || a != a ? b : a; }
 inline real fmin(real a, real b) { return b < a || a != a ? b : a; }
 inline real clamp(real x, real lo, real hi) { return std::min(std::max(x, lo), hi); }
+// OpenCL's select(a, b, c): b where c, else a (scalars; RealLanes, core/real_lanes_standin.inc, has the vectors').
+inline real select(real a, real b, bool c) { return c ? b : a; }

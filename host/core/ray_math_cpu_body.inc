@@ -1,5 +1,6 @@
 // Included inside a precision namespace that defines real, real4, vec3r and NodeT.
 #include "core/opencl_builtin_standins.inc"
+#include "core/real_lanes_standin.inc"
 #include "field_kernels.h"
 #include "ray_math.h"
 #include "tile_bounds.h"
