@@ -18,6 +18,7 @@
 
 #include "cli_runner.h"
 #include "core/srgb_encoding.h"
+#include "io/byte_order.h"
 #include "io/image_output.h"
 #include "io/png_file.h"
 #include "scene/scene.h"
@@ -117,10 +118,7 @@ TEST(ImageFiles, PngKeepsAlphaWhereSomePixelIsNotOpaque)
 std::string png_container_problem(const std::string& path, size_t raw_bytes)
 {
   std::string f = file_bytes(path), idat;
-  auto be32 = [&](size_t at) {
-    return uint32_t(uint8_t(f[at])) << 24 | uint32_t(uint8_t(f[at + 1])) << 16 | uint32_t(uint8_t(f[at + 2])) << 8 |
-           uint32_t(uint8_t(f[at + 3]));
-  };
+  auto be32 = [&](size_t at) { return load_bytes<uint32_t>(f.data() + at, true); };
   size_t at = 8;
   bool ended = false;
   while (at + 12 <= f.size() && !ended) {
