@@ -342,6 +342,7 @@ BC_FN SegmentBound ambient_cell_bound(BC_CONSTANT const RenderParams* p, Ambient
 #define BC_RF_STATE AmbientRayCell
 #define BC_RF_FIELD_AT ambient_cell_field_at
 #define BC_RF_BOUND ambient_cell_bound
+#define BC_RF_COUNT(cell) ((cell)->count)
 #define BC_RF_NAME(x) ambient_##x
 #include "root_finders.inc"
 

@@ -579,6 +579,7 @@ BC_FN real t_resolution(real t) { return 4 * BC_REAL_EPS * fabs(t); }
 #define BC_RF_STATE RaySet
 #define BC_RF_FIELD_AT field_at
 #define BC_RF_BOUND segment_bound
+#define BC_RF_COUNT(rs) ((rs)->count)
 #define BC_RF_NAME(x) x
 #include "root_finders.inc"
 

@@ -4,6 +4,7 @@
  *   BC_RF_STATE     the source's type
  *   BC_RF_FIELD_AT  (p, state, t, &g, &dg): g = F(t) - T and dg/dt
  *   BC_RF_BOUND     (p, state, ta, tb): the SegmentBound of F over [ta, tb]
+ *   BC_RF_COUNT     (state): the nodes the source sums
  *   BC_RF_NAME(x)   the name the source gives function x
  * and this file undefines them again. */
 
@@ -30,13 +31,26 @@ BC_FN real BC_RF_NAME(refine_bracket)(BC_CONSTANT const RenderParams* p, BC_RF_S
  * subdividing front to back: a segment is skipped when F's bound excludes T, or when F is
  * monotone on it and keeps its sign at the far end. Segments below hit_tolerance (or past
  * the stack's depth) that keep their end sign are skipped too, uncertified: a feature thinner
- * than the tolerance may hide there, and *flags gets BC_FLAG_UNCERTIFIED. */
-BC_FN int BC_RF_NAME(interval_search)(BC_CONSTANT const RenderParams* p, BC_RF_STATE* rs, real a0, real b0,
-                                       int s0, int* budget, uint* flags, real* t_root)
+ * than the tolerance may hide there, and *flags gets BC_FLAG_UNCERTIFIED.
+ * The first subdivision is at `split` where it lies inside (a0, b0), else at the midpoint; with
+ * BC_RF_COUNT(rs) >= BC_SPLIT_FIRST_NODES the search starts from the two parts, without
+ * bounding [a0, b0] whole (settle_root: the bound of a segment ending at a root spans too much
+ * of the field's rise to exclude it when several nodes overlap). */
+#ifndef BC_SPLIT_FIRST_NODES
+#define BC_SPLIT_FIRST_NODES 4
+#endif
+BC_FN int BC_RF_NAME(interval_search_split)(BC_CONSTANT const RenderParams* p, BC_RF_STATE* rs, real a0, real b0,
+                                             real split, int s0, int* budget, uint* flags, real* t_root)
 {
   real stack[BC_INTERVAL_STACK];
   int top = 0;
   real a = a0, b = b0;
+  int split_pending = split > a0 && split < b0;
+  if (split_pending && BC_RF_COUNT(rs) >= BC_SPLIT_FIRST_NODES) {
+    stack[top++] = b0;
+    b = split;
+    split_pending = 0;
+  }
   real T = p->threshold;
   for (;;) {
     if (*budget <= 0) return BC_SEARCH_BUDGET;
@@ -56,7 +70,8 @@ BC_FN int BC_RF_NAME(interval_search)(BC_CONSTANT const RenderParams* p, BC_RF_S
         if (!monotone) *flags |= BC_FLAG_UNCERTIFIED;
       } else {
         stack[top++] = b;
-        b = BC_REAL(0.5) * (a + b);
+        b = split_pending ? split : BC_REAL(0.5) * (a + b);
+        split_pending = 0;
         continue;
       }
     }
@@ -64,6 +79,12 @@ BC_FN int BC_RF_NAME(interval_search)(BC_CONSTANT const RenderParams* p, BC_RF_S
     a = b;
     b = stack[--top];
   }
+}
+
+BC_FN int BC_RF_NAME(interval_search)(BC_CONSTANT const RenderParams* p, BC_RF_STATE* rs, real a0, real b0, int s0,
+                                       int* budget, uint* flags, real* t_root)
+{
+  return BC_RF_NAME(interval_search_split)(p, rs, a0, b0, a0, s0, budget, flags, t_root);
 }
 
 /* Newton from t in [A, B]; 1 with *root when |dt| drops below the tolerance, 0 when the
@@ -104,7 +125,12 @@ BC_FN int BC_RF_NAME(settle_root)(BC_CONSTANT const RenderParams* p, BC_RF_STATE
       int budget = p->interval_budget;
       real tol = fmax((real)p->hit_tolerance, t_resolution(*root));
       real before = *root - tol, first;
-      int earlier = before > A ? BC_RF_NAME(interval_search)(p, rs, A, before, s0, &budget, &res->flags, &first) : BC_SEARCH_NONE;
+      /* Split near the root: the field rises to T over the last part, where the bounds need
+       * short segments, and stays below it over the rest, which one bound excludes. 1/8 of the
+       * span took the fewest evaluations on the SPH frames and dense blocks (1/2 to 1/16). */
+      real split = before - BC_REAL(0.125) * (before - A);
+      int earlier = before > A ? BC_RF_NAME(interval_search_split)(p, rs, A, before, split, s0, &budget, &res->flags, &first)
+                               : BC_SEARCH_NONE;
       if (earlier == BC_SEARCH_FOUND) {
         /* A crossing before Newton's root: the search isolated the first one front to back,
          * as the search over [A, B] below would. */
@@ -134,4 +160,5 @@ BC_FN int BC_RF_NAME(settle_root)(BC_CONSTANT const RenderParams* p, BC_RF_STATE
 #undef BC_RF_STATE
 #undef BC_RF_FIELD_AT
 #undef BC_RF_BOUND
+#undef BC_RF_COUNT
 #undef BC_RF_NAME
