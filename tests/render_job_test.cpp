@@ -79,6 +79,40 @@ TEST(RenderJob, SessionIsReusedAcrossJobs)
   }
 }
 
+// The device starts on its own thread while the job reads its scene (start_runtime): a bad
+// scene is still the error a job reports, a bad device selector the error of the first job
+// that needs the device, and a started session is the one the jobs use.
+TEST(RenderJob, DeviceStartsBesideTheSceneReadAndItsErrorsReachTheJob)
+{
+  {
+    RenderSession bad_device("no such device");
+    RenderRequest missing = small_request(8, 8);
+    missing.source.scene_path = "/nonexistent/scene.json";
+    try {
+      run_render_job(bad_device, missing, nullptr);
+      FAIL() << "a missing scene rendered";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("/nonexistent/scene.json"), std::string::npos) << e.what();
+    }
+    try {
+      run_render_job(bad_device, small_request(8, 8), nullptr);
+      FAIL() << "rendered on a device that does not exist";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("device selector 'no such device': no device or platform name"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  RenderSession session;
+  session.start_runtime();
+  EXPECT_TRUE(session.has_runtime());
+  ClRuntime* started = &session.runtime();
+  RenderResult r = run_render_job(session, small_request(16, 16), nullptr);
+  EXPECT_EQ(&session.runtime(), started);
+  EXPECT_GT(r.image.stats.hits, 0u);
+  EXPECT_EQ(r.device, started->description());
+}
+
 // A scene in memory renders as the same scene read from its file.
 TEST(RenderJob, SceneInMemoryEqualsSceneFile)
 {

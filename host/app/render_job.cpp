@@ -119,11 +119,23 @@ void apply_settings_patch(const SettingsPatch& p, Scene& s)
   if (p.color_range) s.material.color_range = *p.color_range;
 }
 
-RenderSession::~RenderSession() = default;
+RenderSession::~RenderSession()
+{
+  // A job that failed before it needed the device: the start still finishes (and its error,
+  // if any, is dropped: the job's own is the one reported).
+  if (starting_.valid()) starting_.wait();
+}
+
+void RenderSession::start_runtime()
+{
+  if (external_ || runtime_ || starting_.valid()) return;
+  starting_ = std::async(std::launch::async, [device = device_] { return std::make_unique<ClRuntime>(device); });
+}
 
 ClRuntime& RenderSession::runtime()
 {
   if (external_) return *external_;
+  if (!runtime_ && starting_.valid()) runtime_ = starting_.get();  // rethrows the start's error
   if (!runtime_) runtime_ = std::make_unique<ClRuntime>(device_);
   return *runtime_;
 }
@@ -143,16 +155,24 @@ Scene load_patched_scene(const SceneSource& source, const SettingsPatch& patch)
   return scene;
 }
 
+bool sph_volumes_on_host(size_t particles, const RenderSession* session)
+{
+  return !session || particles <= kHostSphVolumesMax;
+}
+
 Scene resolve_job_scene(Scene scene, RenderSession* session, double* seconds)
 {
   if (seconds) *seconds = 0;
   if (scene.field.mode != BC_MODE_SPH) return scene;
-  return resolve_sph_volumes(scene, session ? &session->runtime() : nullptr, seconds);
+  bool host = sph_volumes_on_host(scene.nodes.size(), session);
+  return resolve_sph_volumes(scene, host ? nullptr : &session->runtime(), seconds);
 }
 
 RenderResult run_render_job(RenderSession& session, const RenderRequest& q, std::FILE* log)
 {
   auto job_start = std::chrono::steady_clock::now();
+  const bool on_device = q.engine == RenderEngine::Device;
+  if (on_device) session.start_runtime();  // while the scene is read, its volumes resolved and its tiles binned
   if (q.repeat < 1 || q.repeat > 1000) fail("render.repeat: ", q.repeat, " is outside 1..1000");
   for (const std::string& out : q.outputs) check_image_output(out);  // before the render, not after
   RenderResult result;
@@ -178,19 +198,19 @@ RenderResult run_render_job(RenderSession& session, const RenderRequest& q, std:
   validate_scene(scene);
   result.samples = q.samples;
 
-  const bool on_device = q.engine == RenderEngine::Device;
+  if (scene.field.mode == BC_MODE_SPH) {
+    bool host = sph_volumes_on_host(scene.nodes.size(), on_device ? &session : nullptr);
+    scene = resolve_job_scene(std::move(scene), on_device ? &session : nullptr, &result.sph_seconds);
+    log_line(log, "blobcast: sph: normalised volumes of %zu particles in %.4f s (%s)\n", scene.nodes.size(),
+             result.sph_seconds, host ? "host, double" : "device");
+  }
+  FrameSetup frame = prepare_frame(scene, on_device ? q.binning : Binning::Host);
   if (on_device) {
     result.device = session.runtime().description();
     log_line(log, "blobcast: device: %s\n", result.device.c_str());
   } else {
     result.device = host_engine_description(q.engine);
   }
-  if (scene.field.mode == BC_MODE_SPH) {
-    scene = resolve_job_scene(std::move(scene), on_device ? &session : nullptr, &result.sph_seconds);
-    log_line(log, "blobcast: sph: normalised volumes of %zu particles in %.4f s (%s)\n", scene.nodes.size(),
-             result.sph_seconds, on_device ? "device" : "host reference");
-  }
-  FrameSetup frame = prepare_frame(scene, on_device ? q.binning : Binning::Host);
   const RenderParams& p = frame.params;
   result.params = p;
   log_line(log, "blobcast: scene %s: %zu nodes, %s/%s, T = %g, %dx%d, tile %d, method %s\n", scene.source.c_str(),

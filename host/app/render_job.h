@@ -4,6 +4,7 @@
 // `sph` volumes, prepares the frame, renders it and writes the outputs; a RenderSession keeps
 // the OpenCL context and the compiled kernels for the jobs after the first.
 #include <cstdio>
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -76,9 +77,13 @@ class RenderSession {
   ~RenderSession();
   RenderSession(const RenderSession&) = delete;
   RenderSession& operator=(const RenderSession&) = delete;
+  // Opens the device on a thread of its own, so that the job reads its scene, resolves `sph`
+  // volumes and bins its tiles meanwhile (an OpenCL implementation takes tens of milliseconds
+  // to load and start: PoCL's LLVM). runtime() waits for it and rethrows its error, if any.
+  void start_runtime();
   ClRuntime& runtime();
   DeviceRenderer& renderer();
-  bool has_runtime() const { return external_ || runtime_; }
+  bool has_runtime() const { return external_ || runtime_ || starting_.valid(); }
   size_t jobs() const { return jobs_; }
   void count_job() { ++jobs_; }
   const std::string& device() const { return device_; }
@@ -87,6 +92,7 @@ class RenderSession {
   std::string device_;
   ClRuntime* external_ = nullptr;
   std::unique_ptr<ClRuntime> runtime_;
+  std::future<std::unique_ptr<ClRuntime>> starting_;  // start_runtime's, until runtime() takes it
   std::unique_ptr<DeviceRenderer> renderer_;
   size_t jobs_ = 0;
 };
@@ -114,8 +120,17 @@ ExrCamera exr_camera(const Camera& camera);
 // volumes are resolved (the viewer's loads and reloads).
 Scene load_patched_scene(const SceneSource& source, const SettingsPatch& patch);
 
+// Where a job resolves `sph` volumes: on the host (in double, on two threads) up to this many
+// particles, while the device starts (RenderSession::start_runtime, ~30 ms on PoCL), and past it
+// on the device. On the 2-core machine the host took 6-8 ms for the 7.7k-particle SPH bunny
+// frame and 20 ms for the 24k dam break; PoCL 8-13 ms after its start (its program included).
+// Past ~50k particles the host would outlast the device's start.
+constexpr size_t kHostSphVolumesMax = 50000;
+bool sph_volumes_on_host(size_t particles, const RenderSession* session);
+
 // The job's step after validation: with `field.mode: sph`, the particles' normalised volumes,
-// on the session's device (nullptr: the host reference). `seconds` gets the time it took. The
+// on the host (no session, or up to kHostSphVolumesMax particles) or the session's device.
+// `seconds` gets the time it took. The
 // benches and the viewer, which prepare and render frames their own way, take their scenes
 // from here and load_patched_scene, as a job does.
 Scene resolve_job_scene(Scene scene, RenderSession* session, double* seconds = nullptr);

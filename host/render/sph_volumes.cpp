@@ -1,8 +1,10 @@
 #include "render/sph_volumes.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
+#include "core/parallel_rows.h"
 #include "core/ray_math_cpu.h"
 
 namespace bc {
@@ -67,8 +69,12 @@ std::vector<double> volumes_on_host(const Scene& s, const SortedParticles& sp)
   std::vector<cpu64::real4> pos;
   for (const glm::dvec3& x : sp.local) pos.push_back({x.x, x.y, x.z, 0});
   std::vector<double> v(pos.size());
-  for (uint32_t i = 0; i < pos.size(); ++i)
-    v[i] = 1 / cpu64::particle_kernel_sum(&p, sp.grid, pos.data(), sp.cell_start.data(), sp.sorted.data(), i);
+  constexpr size_t kBlock = 1024;  // particles a call: each thread's share stays in its caches
+  parallel_rows((pos.size() + kBlock - 1) / kBlock, 2, [&](size_t block) {
+    for (size_t i = block * kBlock; i < std::min(pos.size(), (block + 1) * kBlock); ++i)
+      v[i] = 1 / cpu64::particle_kernel_sum(&p, sp.grid, pos.data(), sp.cell_start.data(), sp.sorted.data(),
+                                            static_cast<uint32_t>(i));
+  });
   return v;
 }
 
