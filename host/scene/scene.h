@@ -55,7 +55,10 @@ struct Background {
 };
 
 struct RenderSettings {
-  int tile_size = 16;
+  // 8: on the SPH frames, bench scale's dense blocks and 10^6 nodes the render and its binning
+  // together took 4-18% less than with 16 (and 32) on PoCL and Intel's CPU runtime, the same
+  // pixels, and no scene measured slower; 4 doubled the binning (README, "Tile size").
+  int tile_size = 8;
   int method = 1;                   // BC_METHOD_*, default newton+interval
   double newton_tolerance = 1e-4;   // relative to the median node radius
   double hit_tolerance = 1e-5;      // relative to the median node radius
