@@ -2,6 +2,7 @@
 // reference, and the level set's known values (one particle; the inside of a lattice).
 #include <random>
 
+#include "core/ray_math_cpu.h"
 #include "render/sph_volumes.h"
 #include "test_support.h"
 
@@ -31,6 +32,26 @@ TEST(SphVolumes, DeviceMatchesHostReference)
   EXPECT_LT(worst, 1e-5);
   // Each volume is 1 / (1 + the neighbours' kernel sum): at most 1, and below 1 with neighbours.
   for (const SceneNode& n : host.nodes) ASSERT_TRUE(n.strength > 0 && n.strength <= 1.0);
+}
+
+// The host's volumes do not depend on its threads (a render job uses one beside the device's
+// start, the judge two), and each is the particle's own: the sum over its neighbours, found
+// here by brute force.
+TEST(SphVolumes, HostVolumesAreTheSameOnAnyThreadsAndMatchBruteForce)
+{
+  Scene s = particle_cloud(2500, 7);
+  Scene one = resolve_sph_volumes(s, nullptr, nullptr, 1), two = resolve_sph_volumes(s, nullptr, nullptr, 2);
+  RenderParams p{};
+  p.kernel_family = BC_KERNEL_CUBIC;
+  for (size_t i = 0; i < s.nodes.size(); ++i) {
+    ASSERT_EQ(one.nodes[i].strength, two.nodes[i].strength) << i;
+    double sum = 0;
+    for (const SceneNode& n : s.nodes) {
+      glm::dvec3 d = n.centre - s.nodes[i].centre;
+      sum += cpu64::kernel_value(&p, glm::dot(d, d) / (0.1 * 0.1));
+    }
+    ASSERT_NEAR(one.nodes[i].strength, 1 / sum, 1e-9 / sum) << i;  // the host sums relative to the centroid
+  }
 }
 
 TEST(SphVolumes, LoneParticleIsTheCubicIsoSphere)

@@ -165,7 +165,8 @@ Scene resolve_job_scene(Scene scene, RenderSession* session, double* seconds)
   if (seconds) *seconds = 0;
   if (scene.field.mode != BC_MODE_SPH) return scene;
   bool host = sph_volumes_on_host(scene.nodes.size(), session);
-  return resolve_sph_volumes(scene, host ? nullptr : &session->runtime(), seconds);
+  // With a session the device is starting on a thread of its own: one host thread beside it.
+  return resolve_sph_volumes(scene, host ? nullptr : &session->runtime(), seconds, session ? 1 : 2);
 }
 
 RenderResult run_render_job(RenderSession& session, const RenderRequest& q, std::FILE* log)

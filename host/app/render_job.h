@@ -120,12 +120,13 @@ ExrCamera exr_camera(const Camera& camera);
 // volumes are resolved (the viewer's loads and reloads).
 Scene load_patched_scene(const SceneSource& source, const SettingsPatch& patch);
 
-// Where a job resolves `sph` volumes: on the host (in double, on two threads) up to this many
-// particles, while the device starts (RenderSession::start_runtime, ~30 ms on PoCL), and past it
-// on the device. On the 2-core machine the host took 6-8 ms for the 7.7k-particle SPH bunny
-// frame and 20 ms for the 24k dam break; PoCL 8-13 ms after its start (its program included).
-// Past ~50k particles the host would outlast the device's start.
-constexpr size_t kHostSphVolumesMax = 50000;
+// Where a job resolves `sph` volumes: on the host (in double) up to this many particles, while
+// the device starts beside it (RenderSession::start_runtime, ~30 ms on PoCL, which keeps one of
+// the 2 cores busy: so on one thread), and past it on the device. On the 2-core machine the SPH
+// bunny frame's 7.7k particles took 12-15 ms on one thread (2 threads: 20-27 ms, the start
+// competing for the cores), the dam break's 24k 40 ms, as long as PoCL's start and then 8-13 ms
+// on the device.
+constexpr size_t kHostSphVolumesMax = 30000;
 bool sph_volumes_on_host(size_t particles, const RenderSession* session);
 
 // The job's step after validation: with `field.mode: sph`, the particles' normalised volumes,

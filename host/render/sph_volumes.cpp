@@ -63,17 +63,26 @@ RenderParams sph_kernel_params(const Scene& s)
   return p;
 }
 
-std::vector<double> volumes_on_host(const Scene& s, const SortedParticles& sp)
+std::vector<double> volumes_on_host(const Scene& s, const SortedParticles& sp, int threads)
 {
   RenderParams p = sph_kernel_params(s);
-  std::vector<cpu64::real4> pos;
-  for (const glm::dvec3& x : sp.local) pos.push_back({x.x, x.y, x.z, 0});
-  std::vector<double> v(pos.size());
-  constexpr size_t kBlock = 1024;  // particles a call: each thread's share stays in its caches
-  parallel_rows((pos.size() + kBlock - 1) / kBlock, 2, [&](size_t block) {
-    for (size_t i = block * kBlock; i < std::min(pos.size(), (block + 1) * kBlock); ++i)
-      v[i] = 1 / cpu64::particle_kernel_sum(&p, sp.grid, pos.data(), sp.cell_start.data(), sp.sorted.data(),
-                                            static_cast<uint32_t>(i));
+  // The positions in grid order, so that a cell's particles lie side by side: the sums read them
+  // through the identity, in the same order as through `sorted` (the same sums, bit for bit), and
+  // a block of particles is a block of neighbouring cells, which stays in the caches.
+  const size_t n = sp.local.size();
+  std::vector<cpu64::real4> pos(n);
+  std::vector<uint32_t> identity(n);
+  for (size_t k = 0; k < n; ++k) {
+    const glm::dvec3& x = sp.local[sp.sorted[k]];
+    pos[k] = {x.x, x.y, x.z, 0};
+    identity[k] = static_cast<uint32_t>(k);
+  }
+  std::vector<double> v(n);
+  constexpr size_t kBlock = 1024;
+  parallel_rows((n + kBlock - 1) / kBlock, threads, [&](size_t block) {
+    for (size_t k = block * kBlock; k < std::min(n, (block + 1) * kBlock); ++k)
+      v[sp.sorted[k]] = 1 / cpu64::particle_kernel_sum(&p, sp.grid, pos.data(), sp.cell_start.data(), identity.data(),
+                                                       static_cast<uint32_t>(k));
   });
   return v;
 }
@@ -107,7 +116,7 @@ std::vector<double> volumes_on_device(const Scene& s, const SortedParticles& sp,
 
 }  // namespace
 
-Scene resolve_sph_volumes(const Scene& scene, ClRuntime* runtime, double* seconds)
+Scene resolve_sph_volumes(const Scene& scene, ClRuntime* runtime, double* seconds, int host_threads)
 {
   if (scene.field.mode != BC_MODE_SPH) return scene;
   Scene s = scene;
@@ -120,7 +129,7 @@ Scene resolve_sph_volumes(const Scene& scene, ClRuntime* runtime, double* second
            "; field.mode sph needs one support radius for all particles");
   auto t0 = std::chrono::steady_clock::now();
   SortedParticles sp = sort_particles(s);
-  std::vector<double> v = runtime ? volumes_on_device(s, sp, *runtime) : volumes_on_host(s, sp);
+  std::vector<double> v = runtime ? volumes_on_device(s, sp, *runtime) : volumes_on_host(s, sp, host_threads);
   for (size_t i = 0; i < s.nodes.size(); ++i) s.nodes[i].strength = v[i];
   if (seconds) *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;

@@ -8,9 +8,10 @@
 
 namespace bc {
 
-// On the OpenCL device when `runtime` is given, else by the host reference in double.
-// Returns the scene in `sum` mode with the volumes as strengths; a scene in another mode
-// comes back unchanged. Needs one support radius for all particles.
-Scene resolve_sph_volumes(const Scene& scene, ClRuntime* runtime, double* seconds = nullptr);
+// On the OpenCL device when `runtime` is given, else by the host reference in double, on
+// `host_threads` threads (the same volumes on any number). Returns the scene in `sum` mode with
+// the volumes as strengths; a scene in another mode comes back unchanged. Needs one support
+// radius for all particles.
+Scene resolve_sph_volumes(const Scene& scene, ClRuntime* runtime, double* seconds = nullptr, int host_threads = 2);
 
 }  // namespace bc
