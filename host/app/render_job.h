@@ -131,9 +131,8 @@ bool sph_volumes_on_host(size_t particles, const RenderSession* session);
 
 // The job's step after validation: with `field.mode: sph`, the particles' normalised volumes,
 // on the host (no session, or up to kHostSphVolumesMax particles) or the session's device.
-// `seconds` gets the time it took. The
-// benches and the viewer, which prepare and render frames their own way, take their scenes
-// from here and load_patched_scene, as a job does.
+// `seconds` gets the time it took. The benches and the viewer, which prepare and render frames
+// their own way, take their scenes from here and load_patched_scene, as a job does.
 Scene resolve_job_scene(Scene scene, RenderSession* session, double* seconds = nullptr);
 
 // Runs one job. `log` (stdout for the CLI, nullptr for none) gets the lines `blobcast render`

@@ -66,23 +66,14 @@ RenderParams sph_kernel_params(const Scene& s)
 std::vector<double> volumes_on_host(const Scene& s, const SortedParticles& sp, int threads)
 {
   RenderParams p = sph_kernel_params(s);
-  // The positions in grid order, so that a cell's particles lie side by side: the sums read them
-  // through the identity, in the same order as through `sorted` (the same sums, bit for bit), and
-  // a block of particles is a block of neighbouring cells, which stays in the caches.
-  const size_t n = sp.local.size();
-  std::vector<cpu64::real4> pos(n);
-  std::vector<uint32_t> identity(n);
-  for (size_t k = 0; k < n; ++k) {
-    const glm::dvec3& x = sp.local[sp.sorted[k]];
-    pos[k] = {x.x, x.y, x.z, 0};
-    identity[k] = static_cast<uint32_t>(k);
-  }
-  std::vector<double> v(n);
-  constexpr size_t kBlock = 1024;
-  parallel_rows((n + kBlock - 1) / kBlock, threads, [&](size_t block) {
-    for (size_t k = block * kBlock; k < std::min(n, (block + 1) * kBlock); ++k)
-      v[sp.sorted[k]] = 1 / cpu64::particle_kernel_sum(&p, sp.grid, pos.data(), sp.cell_start.data(), identity.data(),
-                                                       static_cast<uint32_t>(k));
+  std::vector<cpu64::real4> pos;
+  for (const glm::dvec3& x : sp.local) pos.push_back({x.x, x.y, x.z, 0});
+  std::vector<double> v(pos.size());
+  constexpr size_t kBlock = 1024;  // particles a call
+  parallel_rows((pos.size() + kBlock - 1) / kBlock, threads, [&](size_t block) {
+    for (size_t i = block * kBlock; i < std::min(pos.size(), (block + 1) * kBlock); ++i)
+      v[i] = 1 / cpu64::particle_kernel_sum(&p, sp.grid, pos.data(), sp.cell_start.data(), sp.sorted.data(),
+                                            static_cast<uint32_t>(i));
   });
   return v;
 }
