@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
 #include <string>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -17,6 +21,46 @@
 
 namespace bc {
 namespace {
+
+// The one thread that opens devices for RenderSession::start_runtime, for the whole process: it
+// never ends. A thread that loaded the OpenCL implementation (PoCL's LLVM and its thread-local
+// storage) and then ended crashed AddressSanitizer at the thread's exit in every device test of
+// the sanitizer stage ("failed to deallocate ... unable to unmap", gcc 12, glibc 2.36), so no
+// such thread ends before the process does.
+class DeviceStarter {
+ public:
+  static std::future<std::unique_ptr<ClRuntime>> start(const std::string& device)
+  {
+    static DeviceStarter* starter = new DeviceStarter;  // never destroyed: its thread outlives static destruction
+    std::packaged_task<std::unique_ptr<ClRuntime>()> task([device] { return std::make_unique<ClRuntime>(device); });
+    std::future<std::unique_ptr<ClRuntime>> started = task.get_future();
+    {
+      std::lock_guard<std::mutex> lock(starter->mutex_);
+      starter->tasks_.push_back(std::move(task));
+    }
+    starter->wake_.notify_one();
+    return started;
+  }
+
+ private:
+  DeviceStarter() { std::thread([this] { run(); }).detach(); }
+  [[noreturn]] void run()
+  {
+    for (;;) {
+      std::packaged_task<std::unique_ptr<ClRuntime>()> task;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        wake_.wait(lock, [this] { return !tasks_.empty(); });
+        task = std::move(tasks_.front());
+        tasks_.pop_front();
+      }
+      task();  // an error goes to the future
+    }
+  }
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<std::packaged_task<std::unique_ptr<ClRuntime>()>> tasks_;
+};
 
 double seconds_since(std::chrono::steady_clock::time_point t0)
 {
@@ -129,7 +173,7 @@ RenderSession::~RenderSession()
 void RenderSession::start_runtime()
 {
   if (external_ || runtime_ || starting_.valid()) return;
-  starting_ = std::async(std::launch::async, [device = device_] { return std::make_unique<ClRuntime>(device); });
+  starting_ = DeviceStarter::start(device_);
 }
 
 ClRuntime& RenderSession::runtime()
