@@ -36,9 +36,7 @@ BC_FN real BC_RF_NAME(refine_bracket)(BC_CONSTANT const RenderParams* p, BC_RF_S
  * BC_RF_COUNT(rs) >= BC_SPLIT_FIRST_NODES the search starts from the two parts, without
  * bounding [a0, b0] whole (settle_root: the bound of a segment ending at a root spans too much
  * of the field's rise to exclude it when several nodes overlap). */
-#ifndef BC_SPLIT_FIRST_NODES
 #define BC_SPLIT_FIRST_NODES 4
-#endif
 BC_FN int BC_RF_NAME(interval_search_split)(BC_CONSTANT const RenderParams* p, BC_RF_STATE* rs, real a0, real b0,
                                              real split, int s0, int* budget, uint* flags, real* t_root)
 {
@@ -161,4 +159,5 @@ BC_FN int BC_RF_NAME(settle_root)(BC_CONSTANT const RenderParams* p, BC_RF_STATE
 #undef BC_RF_FIELD_AT
 #undef BC_RF_BOUND
 #undef BC_RF_COUNT
+#undef BC_SPLIT_FIRST_NODES
 #undef BC_RF_NAME

@@ -209,8 +209,9 @@ Scene resolve_job_scene(Scene scene, RenderSession* session, double* seconds)
   if (seconds) *seconds = 0;
   if (scene.field.mode != BC_MODE_SPH) return scene;
   bool host = sph_volumes_on_host(scene.nodes.size(), session);
-  // With a session the device is starting on a thread of its own: one host thread beside it.
-  return resolve_sph_volumes(scene, host ? nullptr : &session->runtime(), seconds, session ? 1 : 2);
+  // While the device starts on its own thread, one host thread beside it; else both cores.
+  int threads = session && session->runtime_starting() ? 1 : 2;
+  return resolve_sph_volumes(scene, host ? nullptr : &session->runtime(), seconds, threads);
 }
 
 RenderResult run_render_job(RenderSession& session, const RenderRequest& q, std::FILE* log)

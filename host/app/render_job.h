@@ -84,6 +84,7 @@ class RenderSession {
   ClRuntime& runtime();
   DeviceRenderer& renderer();
   bool has_runtime() const { return external_ || runtime_ || starting_.valid(); }
+  bool runtime_starting() const { return starting_.valid(); }  // started, not yet taken by runtime()
   size_t jobs() const { return jobs_; }
   void count_job() { ++jobs_; }
   const std::string& device() const { return device_; }
