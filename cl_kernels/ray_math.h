@@ -47,8 +47,11 @@ typedef struct {
   real rec_s[BC_RAY_CAPACITY];
   real hull_in[BC_RAY_CAPACITY];  /* hull span on the ray; BC_REAL_MAX: no hull */
   real hull_out[BC_RAY_CAPACITY];
-  real guess[BC_RAY_CAPACITY];    /* Blinn-style initial guess: entry of the node's own iso-sphere */
-  int order[BC_RAY_CAPACITY];     /* cache indices sorted by hull entry */
+  real solo_gap[BC_RAY_CAPACITY]; /* solo^2 - h: > 0 where the ray meets the node's own iso-sphere */
+  int order[BC_RAY_CAPACITY];     /* cache indices by hull entry: all, or with one_span the first BC_NEWTON_GUESSES */
+  int one_span;                   /* 1: the hull spans' union is one interval [span_lo, span_hi] */
+  int span_count;                 /* with one_span: the entries with a hull */
+  real span_lo, span_hi;
   real block_from[BC_CACHE_BLOCKS]; /* where blocks k.. of the lanes may begin to contribute */
   uint node[BC_RAY_CAPACITY];     /* the cached nodes' indices, for the normal */
   int count;                      /* entries in the cache */
@@ -99,6 +102,38 @@ BC_FN int ray_cache_reach(const RaySet* rs, real tb)
   int k = 0;
   while (k * BC_WORK_ITEM_LANES < rs->count && rs->block_from[k] <= tb) ++k;
   return k * BC_WORK_ITEM_LANES < rs->count ? k * BC_WORK_ITEM_LANES : rs->count;
+}
+
+/* Orders the cache by hull entry (stable: ties keep cache order) for solve_window's walk over
+ * the span clusters. Where the gather saw the spans' union stay one interval (one_span), the
+ * window has one cluster, which is every entry with a hull, and only its first
+ * BC_NEWTON_GUESSES entries in that order are read (Newton's guesses): the gather selected
+ * those already, which replaces the sort (a quarter of the gather on SPH frames). */
+BC_FN void ray_cache_order(RaySet* rs, int one_span, int with_hull, real span_lo, real span_hi)
+{
+  rs->one_span = one_span;
+  rs->span_count = with_hull;
+  rs->span_lo = span_lo;
+  rs->span_hi = span_hi;
+  if (one_span) return;
+  /* insertion sort by hull entry: caches are short, and mostly sorted already */
+  for (int i = 0; i < rs->count; ++i) {
+    int k = i;
+    real key = rs->hull_in[i];
+    while (k > 0 && rs->hull_in[rs->order[k - 1]] > key) {
+      rs->order[k] = rs->order[k - 1];
+      --k;
+    }
+    rs->order[k] = i;
+  }
+}
+
+/* Blinn-style initial guess for cache entry c: where the ray enters the node's own
+ * iso-sphere (s k = T), or its closest approach when it passes outside. */
+BC_FN real ray_cache_guess(const RaySet* rs, int c)
+{
+  real gap = rs->solo_gap[c];
+  return gap > 0 ? rs->rec_b[c] - sqrt(gap) : rs->rec_b[c];
 }
 
 BC_FN RayNode ray_cached(const RaySet* rs, int i)
@@ -613,11 +648,11 @@ BC_FN int solve_cluster(BC_CONSTANT const RenderParams* p, RaySet* rs, int first
   if (BC_METHOD_OF(p) != BC_METHOD_INTERVAL) {
     if (s0 < 0) {
       for (int k = first; k < last && k < first + BC_NEWTON_GUESSES && !found; ++k)
-        found = newton_solve(p, rs, clamp(rs->guess[rs->order[k]], A, B), A, B, &res->iterations, root);
+        found = newton_solve(p, rs, clamp(ray_cache_guess(rs, rs->order[k]), A, B), A, B, &res->iterations, root);
     } else { /* inside: guess the exits of the nodes' own iso-spheres (mirror of the entry) */
       for (int k = first; k < last && k < first + BC_NEWTON_GUESSES && !found; ++k) {
         int c = rs->order[k];
-        found = newton_solve(p, rs, clamp(2 * rs->rec_b[c] - rs->guess[c], A, B), A, B, &res->iterations, root);
+        found = newton_solve(p, rs, clamp(2 * rs->rec_b[c] - ray_cache_guess(rs, c), A, B), A, B, &res->iterations, root);
       }
     }
   }
@@ -636,6 +671,18 @@ BC_FN int solve_window(BC_CONSTANT const RenderParams* p, RaySet* rs, real w0, r
     int r = interval_search(p, rs, w0, w1, *sign, &budget, &res->flags, root);
     if (r == BC_SEARCH_FOUND) res->status = BC_STATUS_INTERVAL;
     if (r == BC_SEARCH_BUDGET) res->status = BC_STATUS_UNRESOLVED;
+    return r;
+  }
+  if (rs->one_span) { /* one cluster: every entry with a hull (ray_cache_order) */
+    real A = rs->span_lo, B = rs->span_hi;
+    if (!(rs->span_count > 0 && A < w1)) return BC_SEARCH_NONE;
+    int starts_before = A <= w0;
+    A = fmax(A, w0);
+    B = fmin(B, w1);
+    if (!(B > A)) return BC_SEARCH_NONE;
+    int s0 = starts_before ? *sign : -1;
+    int r = solve_cluster(p, rs, 0, rs->span_count, A, B, s0, res, root);
+    if (r == BC_SEARCH_NONE) *sign = (B >= w1) ? s0 : -1;
     return r;
   }
   int i = 0;

@@ -11,12 +11,18 @@
  * more than rs->count when some were left out (past `window` nodes, BC_RAY_WINDOW_OF, or
  * the capacity).
  * *overflow_begin is the earliest support entry among those: the cache holds every node that
- * meets [w0, *overflow_begin]. */
+ * meets [w0, *overflow_begin]. *hull_begin and *hull_end span the hulls of the cached nodes
+ * and of those alive at w0 (the only ones left out that reach the window: a full cache). */
 BC_FN int BC_TS_NAME(ray_gather)(RaySet* rs, int window, real w0, real w1, real* hull_begin, real* hull_end,
                                  real* overflow_begin)
 {
   int n = 0, stored = 0;
   real hb = BC_REAL_MAX, he = -BC_REAL_MAX, ob = BC_REAL_MAX;
+  /* The union of the stored entries' hull spans while each new one meets it: then it is one
+   * interval, the window's only cluster (ray_cache_order). */
+  real span_lo = BC_REAL_MAX, span_hi = -BC_REAL_MAX;
+  int one_span = 1, with_hull = 0, kept = 0;
+  real kept_key[BC_NEWTON_GUESSES]; /* hull entries of order[0, kept): the least so far, ascending */
   for (uint i = 0; i < rs->list_count; ++i) {
     real radius = BC_TS_NODE(rs, i).centre_radius.w;
     if (stored >= window) {
@@ -37,8 +43,17 @@ BC_FN int BC_TS_NAME(ray_gather)(RaySet* rs, int window, real w0, real w1, real*
     real r2 = radius * radius; /* its own statement: not contracted into an fma with - h */
     real reach = sqrt(r2 - h);
     if (r.b + reach < w0 || r.b - reach > w1) continue;
+    ++n;
+    /* Past the window's share of the cache, only nodes already alive at w0 go in (they must:
+     * the window begins there); any other ends the window where it begins, and its hull is
+     * not needed: the window ends before it (more than a third of an SPH frame's gather
+     * was such nodes). */
+    int alive = r.b - reach <= w0;
+    int take = stored < window || (stored < BC_RAY_CAPACITY && alive);
+    if (!take) ob = fmin(ob, r.b - reach);
+    if (!take && !alive) continue;
     real hull = BC_TS_NODE(rs, i).strength_hull.y, solo = BC_TS_NODE(rs, i).strength_hull.z;
-    real hin = BC_REAL_MAX, hout = BC_REAL_MAX, guess = r.b;
+    real hin = BC_REAL_MAX, hout = BC_REAL_MAX;
     if (h < hull * hull) {
       real hh = sqrt(hull * hull - h);
       hin = r.b - hh;
@@ -46,35 +61,37 @@ BC_FN int BC_TS_NAME(ray_gather)(RaySet* rs, int window, real w0, real w1, real*
       hb = fmin(hb, hin);
       he = fmax(he, hout);
     }
-    if (h < solo * solo) guess = r.b - sqrt(solo * solo - h);
-    /* Past the window's share of the cache, only nodes already alive at w0 go in (they must:
-     * the window begins there); any other ends the window where it begins. */
-    if (stored < window || (stored < BC_RAY_CAPACITY && r.b - reach <= w0)) {
+    if (take) {
       ray_cache_put(rs, stored, r);
       rs->hull_in[stored] = hin;
       rs->hull_out[stored] = hout;
-      rs->guess[stored] = guess;
+      rs->solo_gap[stored] = solo * solo - h; /* the guess's square root waits for solve_cluster */
       rs->node[stored] = BC_TS_INDEX(rs, i);
       ++stored;
-    } else {
-      ob = fmin(ob, r.b - reach);
+      if (hin != BC_REAL_MAX) {
+        one_span = one_span && (span_lo == BC_REAL_MAX || (hin <= span_hi && hout >= span_lo));
+        span_lo = fmin(span_lo, hin);
+        span_hi = fmax(span_hi, hout);
+        /* the BC_NEWTON_GUESSES least hull entries, stable (ties keep cache order) */
+        if (kept < BC_NEWTON_GUESSES || kept_key[kept - 1] > hin) {
+          int k = kept < BC_NEWTON_GUESSES ? kept++ : kept - 1;
+          while (k > 0 && kept_key[k - 1] > hin) {
+            kept_key[k] = kept_key[k - 1];
+            rs->order[k] = rs->order[k - 1];
+            --k;
+          }
+          kept_key[k] = hin;
+          rs->order[k] = stored - 1;
+        }
+        ++with_hull;
+      }
     }
-    ++n;
   }
   *overflow_begin = ob;
   rs->count = stored;
   *hull_begin = hb;
   *hull_end = he;
-  /* insertion sort by hull entry: caches are short, and mostly sorted already */
-  for (int i = 0; i < rs->count; ++i) {
-    int k = i;
-    real key = rs->hull_in[i];
-    while (k > 0 && rs->hull_in[rs->order[k - 1]] > key) {
-      rs->order[k] = rs->order[k - 1];
-      --k;
-    }
-    rs->order[k] = i;
-  }
+  ray_cache_order(rs, one_span, with_hull, span_lo, span_hi);
   ray_cache_mark_blocks(rs);
   return n;
 }
