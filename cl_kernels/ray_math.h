@@ -63,6 +63,10 @@ typedef struct {
   BC_GLOBAL const uint* list;     /* the tile's node indices */
   uint list_count;
   uint evaluations;
+#ifdef BC_FEATURE_PIXEL_MASKS
+  __global const ulong* masks;    /* per list entry, the tile's pixels its support may cover */
+  ulong pixel_bit;                /* this ray's pixel among them */
+#endif
 #ifdef BC_TILE_STAGING
   TileStage stage;                /* the work-group's local copy of the list (tile_stage.h) */
   int staged;                     /* 1: the gather and the entry scan read the stage */

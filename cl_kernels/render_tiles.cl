@@ -1,7 +1,8 @@
 /* The screen-tiled render pass: one work-item per pixel, each ray searching only the nodes
  * binned to its tile. The variant (BC_KERNEL, BC_MODE, BC_METHOD, BC_RAY_CAPACITY, and
  * BC_FEATURE_NODE_COLOR when the scene colours per node) comes from build-time defines chosen
- * from the scene; with BC_TILE_STAGE_CAPACITY a work-group is one tile, which stages its list
+ * from the scene; BC_FEATURE_PIXEL_MASKS when the host's binning gave each list entry the
+ * pixels of its tile that the node's support may cover (frame_setup.h); with BC_TILE_STAGE_CAPACITY a work-group is one tile, which stages its list
  * in local memory first (tile_stage.h). Also the 8-bit sRGB packing of the shaded colour for
  * display. */
 #include "device_compat.h"
@@ -29,6 +30,7 @@ __kernel BC_RAY_KERNEL_ATTRIBUTES void render_tiles(__constant RenderParams* par
                            __global const Node* nodes,
                            __global const uint* tile_offsets,
                            __global const uint* tile_nodes,
+                           __global const ulong* tile_masks, /* one per list entry; unread without BC_FEATURE_PIXEL_MASKS */
                            __global const float4* node_colors, /* one per node; unread without the feature */
                            BC_RENDER_OUTPUTS)
 {
@@ -55,6 +57,10 @@ __kernel BC_RAY_KERNEL_ATTRIBUTES void render_tiles(__constant RenderParams* par
   vec3r dir = camera_ray(params, i, j);
   RaySet rs;
   ray_set_begin(params, nodes, tile_nodes + begin, end - begin, dir, &rs);
+#ifdef BC_FEATURE_PIXEL_MASKS
+  rs.masks = tile_masks + begin;
+  rs.pixel_bit = (ulong)1 << ((j % params->tile_size) * params->tile_size + (i % params->tile_size));
+#endif
 #ifdef BC_TILE_STAGING
   rs.stage = stage;
   rs.staged = staged;

@@ -7,6 +7,16 @@
  *   BC_TS_INDEX(rs, i)  its index in the node buffer
  * and this file undefines them. */
 
+/* An entry whose pixel mask leaves this ray's pixel out: its support misses the ray, so the
+ * scans skip it without loading its node (more than half the entries the gathers looked at
+ * on SPH frames; same pixels, since the node would have failed ray_node_along and, where it
+ * could have ended a scan, a later entry ends it: the lists run by depth). */
+#ifdef BC_FEATURE_PIXEL_MASKS
+#define BC_TS_MASKED_OUT(rs, i) (!((rs)->masks[i] & (rs)->pixel_bit))
+#else
+#define BC_TS_MASKED_OUT(rs, i) 0
+#endif
+
 /* Gathers the nodes whose support meets [w0, w1] into the cache; returns how many it saw,
  * more than rs->count when some were left out (past `window` nodes, BC_RAY_WINDOW_OF, or
  * the capacity).
@@ -24,6 +34,7 @@ BC_FN int BC_TS_NAME(ray_gather)(RaySet* rs, int window, real w0, real w1, real*
   int one_span = 1, with_hull = 0, kept = 0;
   real kept_key[BC_NEWTON_GUESSES]; /* hull entries of order[0, kept): the least so far, ascending */
   for (uint i = 0; i < rs->list_count; ++i) {
+    if (BC_TS_MASKED_OUT(rs, i)) continue;
     real radius = BC_TS_NODE(rs, i).centre_radius.w;
     if (stored >= window) {
       /* Tile lists run front to back by the depth where each support begins, and a point
@@ -104,6 +115,7 @@ BC_FN real BC_TS_NAME(ray_entry)(const RaySet* rs)
 {
   real best = BC_REAL_MAX;
   for (uint i = 0; i < rs->list_count; ++i) {
+    if (BC_TS_MASKED_OUT(rs, i)) continue;
     real key = BC_TS_KEY(rs, i);
     if (key > 0 && key > best) break;
     RayNode r;
@@ -119,6 +131,7 @@ BC_FN real BC_TS_NAME(ray_entry)(const RaySet* rs)
   return best;
 }
 
+#undef BC_TS_MASKED_OUT
 #undef BC_TS_NAME
 #undef BC_TS_NODE
 #undef BC_TS_KEY

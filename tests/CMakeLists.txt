@@ -28,7 +28,8 @@ add_executable(blobcast_tests
   render_job_test.cpp
   read_file_test.cpp
   parallel_rows_test.cpp
-  kernel_layout_test.cpp)
+  kernel_layout_test.cpp
+  pixel_mask_test.cpp)
 target_link_libraries(blobcast_tests PRIVATE blobcast_bench blobcast_test_main)
 target_compile_definitions(blobcast_tests PRIVATE
   BLOBCAST_BINARY="$<TARGET_FILE:blobcast>"

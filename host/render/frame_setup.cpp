@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <climits>
 #include <cmath>
 #include <limits>
 
@@ -52,6 +53,67 @@ float depth_key(const RenderParams& p, const Node& n)
   return cpu32::node_depth_key(&p, n.centre_radius.x, n.centre_radius.y, n.centre_radius.z, n.centre_radius.w);
 }
 
+// The columns [lo, hi] of each pixel row j0..j1 whose rays may meet the sphere (camera-relative
+// centre c, radius r; lo > hi: none), in double, for the float kernel's test h < r^2
+// (ray_node_along). A row of the image plane meets the sphere's cone of rays in an interval:
+// with d = F + u R + v U (the camera basis as the kernel holds it, in float) the ray meets it
+// where (c.d)^2 > (|c|^2 - r^2) d.d, a concave quadratic in u once the sphere lies ahead
+// (c.F > r). The radius grows by 1e-5 (r + |c|), far beyond the float test's few ulps of |c|.
+// Returns false where that does not hold or double cannot resolve it (the sphere nearly at
+// the camera, or under 1e-6 of its distance): then every pixel of the rectangle stays in.
+bool sphere_row_spans(const RenderParams& p, const float4& cr, int j0, int j1, int* spans)
+{
+  glm::dvec3 F(p.forward.x, p.forward.y, p.forward.z), R(p.right.x, p.right.y, p.right.z), U(p.up.x, p.up.y, p.up.z);
+  glm::dvec3 c(cr.x, cr.y, cr.z);
+  double dist = glm::length(c);
+  double r = cr.w + 1e-5 * (cr.w + dist);
+  double cf = glm::dot(c, F), cx = glm::dot(c, R), cy = glm::dot(c, U);
+  if (!(cf > 1.01 * r) || !(r > 1e-6 * dist) || !std::isfinite(dist)) return false;
+  double K = dist * dist - r * r;
+  double FF = glm::dot(F, F), RR = glm::dot(R, R), UU = glm::dot(U, U);
+  double FR = glm::dot(F, R), FU = glm::dot(F, U), RU = glm::dot(R, U);
+  double A = cx * cx - K * RR;
+  if (!(A < 0)) return false;
+  double sx = static_cast<double>(p.tan_half_fov) * p.aspect, sy = p.tan_half_fov;
+  double W = p.width, H = p.height;
+  // pixel i's ray has u = (2 (i + 0.5) / W - 1) sx: i = u W / (2 sx) + (W - 1) / 2; with a
+  // thousandth of a pixel of slack
+  double u_scale = 0.5 * W / sx / (2 * A), i_mid = 0.5 * (W - 1);  // the roots' 1 / (2 A) folded in
+  for (int j = j0; j <= j1; ++j) {
+    int* s = spans + 2 * (j - j0);
+    s[0] = 1, s[1] = 0;
+    double v = (1 - (2 * j + 1) / H) * sy;
+    double a0 = cf + v * cy;
+    double B = 2 * a0 * cx - 2 * K * (FR + v * RU);
+    double C = a0 * a0 - K * (FF + 2 * v * FU + v * v * UU);
+    double D = B * B - 4 * A * C;
+    if (!(D > 0)) continue;
+    double q = std::sqrt(D);
+    double i_lo = (q - B) * u_scale + i_mid - 1e-3, i_hi = (-B - q) * u_scale + i_mid + 1e-3;  // A < 0
+    if (!(i_hi >= -1) || !(i_lo <= W)) continue;
+    i_lo = std::max(i_lo, -1.0), i_hi = std::min(i_hi, W);
+    int lo = static_cast<int>(i_lo), hi = static_cast<int>(i_hi);  // ceil and floor on [-1, W]
+    s[0] = lo + (lo < i_lo);
+    s[1] = hi - (hi > i_hi);
+  }
+  return true;
+}
+
+// The mask of tile (tx, ty) from the rows' spans (rows j0.. of the node's rectangle).
+uint64_t tile_pixel_mask(int ts, int tx, int ty, int j0, int j1, const int* spans)
+{
+  uint64_t mask = 0;
+  int x0 = tx * ts, y0 = ty * ts;
+  uint64_t row_bits = ts == 8 ? 0xffu : (uint64_t{1} << ts) - 1;
+  for (int y = std::max(y0, j0); y <= std::min(y0 + ts - 1, j1); ++y) {
+    int lo = std::max(spans[2 * (y - j0)], x0), hi = std::min(spans[2 * (y - j0) + 1], x0 + ts - 1);
+    if (lo > hi) continue;
+    uint64_t bits = (row_bits >> (ts - 1 - (hi - lo))) << (lo - x0);
+    mask |= bits << ((y - y0) * ts);
+  }
+  return mask;
+}
+
 }  // namespace
 
 std::vector<uint32_t> depth_order(const RenderParams& p, const std::vector<cpu64::NodeT>& nodes)
@@ -93,15 +155,47 @@ TileBins bin_nodes(const RenderParams& p, const std::vector<cpu64::NodeT>& nodes
     fail("tile binning: ", count[tiles], " node-tile entries exceed 2^32; use a larger render.tile (now ", ts, ")");
   bins.offset.assign(count.begin(), count.end());
   bins.node_index.resize(count[tiles]);
+  const bool masks = ts <= kPixelMaskMaxTile && count[tiles] <= kPixelMaskMaxEntries;
+  const uint64_t whole_tile = ts == 8 ? ~uint64_t{0} : (uint64_t{1} << (ts * ts)) - 1;
+  if (masks) bins.pixel_mask.resize(count[tiles]);
+  std::vector<int> spans;
   std::vector<uint32_t> cursor(bins.offset.begin(), bins.offset.end() - 1);
   // Fill front to back: the ray math stops gathering at the first node that begins beyond
   // what it needs, and the nodes arrive almost sorted for its insertion sort.
   for (uint32_t n : depth_order(p, nodes)) {
     const int* b = &rect[4 * n];
     if (b[0] > b[1]) continue;
-    for (int ty = b[2] / ts; ty <= b[3] / ts; ++ty)
-      for (int tx = b[0] / ts; tx <= b[1] / ts; ++tx)
-        bins.node_index[cursor[static_cast<size_t>(ty) * p.tiles_x + tx]++] = static_cast<uint32_t>(n);
+    bool spanned = false;
+    if (masks) {  // the rows' spans of this node, then each of its entries' mask from them
+      spans.resize(2 * static_cast<size_t>(b[3] - b[2] + 1));
+      spanned = sphere_row_spans(p, float_node(nodes[n]).centre_radius, b[2], b[3], spans.data());
+    }
+    for (int ty = b[2] / ts; ty <= b[3] / ts; ++ty) {
+      // The columns every row of the tile row covers (inner) and any covers (outer): tiles
+      // inside the one are whole, outside the other empty, and only the rest go row by row.
+      int inner_lo = INT_MIN, inner_hi = INT_MAX, outer_lo = INT_MAX, outer_hi = INT_MIN;
+      if (spanned) {
+        int y0 = std::max(ty * ts, b[2]), y1 = std::min(ty * ts + ts - 1, b[3]);
+        if (y0 != ty * ts || y1 != ty * ts + ts - 1) inner_lo = INT_MAX;  // rows outside the rectangle are empty
+        for (int y = y0; y <= y1; ++y) {
+          int lo = spans[2 * (y - b[2])], hi = spans[2 * (y - b[2]) + 1];
+          inner_lo = std::max(inner_lo, lo), inner_hi = std::min(inner_hi, hi);
+          if (lo <= hi) outer_lo = std::min(outer_lo, lo), outer_hi = std::max(outer_hi, hi);
+        }
+      }
+      for (int tx = b[0] / ts; tx <= b[1] / ts; ++tx) {
+        uint32_t e = cursor[static_cast<size_t>(ty) * p.tiles_x + tx]++;
+        bins.node_index[e] = static_cast<uint32_t>(n);
+        if (!masks) continue;
+        int x0 = tx * ts, x1 = x0 + ts - 1;
+        if (!spanned || (inner_lo <= x0 && inner_hi >= x1))
+          bins.pixel_mask[e] = whole_tile;
+        else if (outer_hi < x0 || outer_lo > x1)
+          bins.pixel_mask[e] = 0;
+        else
+          bins.pixel_mask[e] = tile_pixel_mask(ts, tx, ty, b[2], b[3], spans.data());
+      }
+    }
   }
   return bins;
 }
@@ -301,6 +395,7 @@ std::map<std::string, std::string> variant_defines(const FrameSetup& frame, uint
                                           {"BC_METHOD", std::to_string(p.method)},
                                           {"BC_RAY_CAPACITY", std::to_string(std::min(capacity, BC_RAY_CAPACITY))}};
   if (frame.has_node_colors()) d["BC_FEATURE_NODE_COLOR"] = "1";  // only scenes that ask for it pay
+  if (!frame.bins.pixel_mask.empty()) d["BC_FEATURE_PIXEL_MASKS"] = "1";
   return d;
 }
 

@@ -21,7 +21,19 @@ struct TileBins {
   int tiles_x = 0, tiles_y = 0;
   std::vector<uint32_t> offset;
   std::vector<uint32_t> node_index;
+  // Per entry, the pixels of its tile whose rays may meet the node's support: bit
+  // (j % tile) * tile + (i % tile). Built for tiles of up to 8 (64 bits), where the kernel
+  // skips an entry by its bit before it loads the node (BC_FEATURE_PIXEL_MASKS); else empty.
+  std::vector<uint64_t> pixel_mask;
 };
+
+// bin_nodes builds pixel masks for tiles of up to kPixelMaskMaxTile pixels a side and lists of
+// up to kPixelMaskMaxEntries entries in all (128 MiB of masks: beyond, the lists alone).
+// Measured (README, "Pixel masks"): on the SPH frames more than half the entries a ray's
+// scans looked at missed it; the masks made the render kernel 13% (bunny) and 35% (dam
+// break) faster, for 7-10 ms more binning on one core.
+constexpr int kPixelMaskMaxTile = 8;
+constexpr size_t kPixelMaskMaxEntries = size_t{1} << 24;
 
 // Where the tile lists are built: the host reference (bin_nodes, here) or the device
 // (cl_kernels/bin_tiles.cl, in DeviceRenderer::render). Both give the same lists. Auto: the

@@ -74,7 +74,7 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
   const char* larger_tiles = "use a larger tile (render.tile), fewer or smaller nodes, or a smaller image "
                              "(camera.width, camera.height)";
   size_t total = 0;
-  ClBuffer params, nodes, colors, host_offsets, host_indices, out;
+  ClBuffer params, nodes, colors, host_offsets, host_indices, host_masks, out;
   RenderStats stats;
 
   auto t0 = Clock::now();
@@ -95,7 +95,7 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
   }
   double upload_seconds = seconds_since(t0);
 
-  cl_mem offsets = nullptr, indices = nullptr;
+  cl_mem offsets = nullptr, indices = nullptr, masks = nullptr;
   DeviceTileBins device_bins;
   if (fs.binning == Binning::Device || fs.device_nodes) {
     device_bins = bin_on_device(runtime_, p, params.h, nodes.h, count, total);
@@ -112,15 +112,20 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
                 "(camera.width, camera.height)", total);
     make_buffer(runtime_, host_indices, fs.bins.node_index.size() * sizeof(uint32_t), fs.bins.node_index.data(),
                 "tile node lists", larger_tiles, total);
+    if (!fs.bins.pixel_mask.empty())
+      make_buffer(runtime_, host_masks, fs.bins.pixel_mask.size() * sizeof(uint64_t), fs.bins.pixel_mask.data(),
+                  "tile pixel masks", larger_tiles, total);
     upload_seconds += seconds_since(t_up);
     offsets = host_offsets.h;
     indices = host_indices.h;
+    masks = host_masks.h;
     stats.binning_seconds = fs.binning_seconds;
     stats.tile_entries = fs.bins.node_index.size();
     for (size_t t = 0; t + 1 < fs.bins.offset.size(); ++t)
       stats.longest_list = std::max(stats.longest_list, fs.bins.offset[t + 1] - fs.bins.offset[t]);
   }
 
+  if (!masks) masks = indices;  // unread: the variant without BC_FEATURE_PIXEL_MASKS
   auto t_build = Clock::now();
   std::map<std::string, std::string> defines = variant_defines(fs, stats.longest_list);
   // The device's loop layout (kernel_layout.h): part of the variant, so it shows in the log.
@@ -160,12 +165,12 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
   if (outputs.rgba8) make_buffer(runtime_, packed, pixels * 4, nullptr, "8-bit RGBA image", smaller_image, total);
   if (image_only) {
     make_buffer(runtime_, out, pixels * 4 * sizeof(cl_uint), nullptr, "ray records", smaller_image, total, true);
-    cl_mem args[] = {params.h, nodes.h, offsets, indices, colors.h, packed.h, out.h, boundary.h, first_code.h};
-    for (cl_uint a = 0; a < 9; ++a) set_arg(kernel.h, a, args[a]);
+    cl_mem args[] = {params.h, nodes.h, offsets, indices, masks, colors.h, packed.h, out.h, boundary.h, first_code.h};
+    for (cl_uint a = 0; a < 10; ++a) set_arg(kernel.h, a, args[a]);
   } else {
     make_buffer(runtime_, out, pixels * sizeof(PixelResult), nullptr, "pixel results", smaller_image, total, true);
-    cl_mem args[] = {params.h, nodes.h, offsets, indices, colors.h, out.h};
-    for (cl_uint a = 0; a < 6; ++a) set_arg(kernel.h, a, args[a]);
+    cl_mem args[] = {params.h, nodes.h, offsets, indices, masks, colors.h, out.h};
+    for (cl_uint a = 0; a < 7; ++a) set_arg(kernel.h, a, args[a]);
   }
   const int band = tile_rows_per_dispatch(runtime_.device_info(), p.tiles_y);
   for (int row = 0; row < p.tiles_y; row += band) {
