@@ -3,8 +3,8 @@
 // camera_ray, the kernel's own code compiled for the host) finds meeting the node's support
 // has its bit set, on random scenes near, far and around the camera, tiny and huge radii,
 // wide and narrow views, odd image sizes and tiles of 4 and 8; the masks leave most missing
-// pixels out (else they would save nothing); and the device's image is the same, byte for byte,
-// with and without them.
+// pixels out (else they would save nothing); one and two binning threads give the same; and the
+// device's image is the same, byte for byte, with and without them.
 #include <cstring>
 #include <random>
 
@@ -124,6 +124,18 @@ TEST(PixelMasksBuilt, OnlyForTilesOfUpTo8)
   scene.render.tile_size = 8;
   EXPECT_FALSE(prepare_frame(scene, Binning::Host).bins.pixel_mask.empty());
   EXPECT_TRUE(prepare_frame(scene, Binning::Device).bins.pixel_mask.empty()) << "device binning has none";
+}
+
+TEST(PixelMasksBuilt, TwoThreadsGiveTheSameListsAndMasks)
+{
+  Scene scene = random_scene(12, 6000, 320, 256, 8, 45, {1.5, 2.0, 8.5}, 3, 0.3, 1.2);
+  FrameSetup frame = prepare_frame(scene, Binning::Device);  // the nodes and parameters, no lists
+  TileBins one = bin_nodes(frame.params, frame.nodes64, 1), two = bin_nodes(frame.params, frame.nodes64, 2);
+  ASSERT_GE(one.node_index.size(), kBinningThreadEntries) << "enough entries for two threads";
+  EXPECT_EQ(one.offset, two.offset);
+  EXPECT_TRUE(one.node_index == two.node_index);
+  EXPECT_TRUE(one.pixel_mask == two.pixel_mask);
+  EXPECT_EQ(one.pixel_mask.size(), one.node_index.size());
 }
 
 // A block of overlapping particles, as an SPH frame: rays gather dozens of nodes each, most of

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "core/error.h"
+#include "core/parallel_rows.h"
 #include "render/node_colors.h"
 
 namespace bc {
@@ -74,21 +75,23 @@ bool sphere_row_spans(const RenderParams& p, const float4& cr, int j0, int j1, i
   double FR = glm::dot(F, R), FU = glm::dot(F, U), RU = glm::dot(R, U);
   double A = cx * cx - K * RR;
   if (!(A < 0)) return false;
+  // B and C are polynomials in the row's v, and so is the discriminant B^2 - 4 A C:
+  // B = b0 + b1 v, D = d0 + d1 v + d2 v^2 (the same cancellation as D evaluated row by row).
+  double b0 = 2 * cf * cx - 2 * K * FR, b1 = 2 * cy * cx - 2 * K * RU;
+  double c0 = cf * cf - K * FF, c1 = 2 * cf * cy - 2 * K * FU, c2 = cy * cy - K * UU;
+  double d0 = b0 * b0 - 4 * A * c0, d1 = 2 * b0 * b1 - 4 * A * c1, d2 = b1 * b1 - 4 * A * c2;
   double sx = static_cast<double>(p.tan_half_fov) * p.aspect, sy = p.tan_half_fov;
   double W = p.width, H = p.height;
-  // pixel i's ray has u = (2 (i + 0.5) / W - 1) sx: i = u W / (2 sx) + (W - 1) / 2; with a
-  // thousandth of a pixel of slack
-  double u_scale = 0.5 * W / sx / (2 * A), i_mid = 0.5 * (W - 1);  // the roots' 1 / (2 A) folded in
-  for (int j = j0; j <= j1; ++j) {
+  // pixel i's ray has u = (2 (i + 0.5) / W - 1) sx: i = u W / (2 sx) + (W - 1) / 2, the roots'
+  // 1 / (2 A) folded in; row j's v = (1 - (2 j + 1) / H) sy. A thousandth of a pixel of slack.
+  double u_scale = 0.5 * W / sx / (2 * A), i_mid = 0.5 * (W - 1);
+  double dv = -2 * sy / H, v = (1 - (2.0 * j0 + 1) / H) * sy;
+  for (int j = j0; j <= j1; ++j, v += dv) {
     int* s = spans + 2 * (j - j0);
     s[0] = 1, s[1] = 0;
-    double v = (1 - (2 * j + 1) / H) * sy;
-    double a0 = cf + v * cy;
-    double B = 2 * a0 * cx - 2 * K * (FR + v * RU);
-    double C = a0 * a0 - K * (FF + 2 * v * FU + v * v * UU);
-    double D = B * B - 4 * A * C;
+    double D = d0 + v * (d1 + v * d2);
     if (!(D > 0)) continue;
-    double q = std::sqrt(D);
+    double q = std::sqrt(D), B = b0 + b1 * v;
     double i_lo = (q - B) * u_scale + i_mid - 1e-3, i_hi = (-B - q) * u_scale + i_mid + 1e-3;  // A < 0
     if (!(i_hi >= -1) || !(i_lo <= W)) continue;
     i_lo = std::max(i_lo, -1.0), i_hi = std::min(i_hi, W);
@@ -128,7 +131,7 @@ std::vector<uint32_t> depth_order(const RenderParams& p, const std::vector<cpu64
   return order;
 }
 
-TileBins bin_nodes(const RenderParams& p, const std::vector<cpu64::NodeT>& nodes)
+TileBins bin_nodes(const RenderParams& p, const std::vector<cpu64::NodeT>& nodes, int threads)
 {
   TileBins bins;
   bins.tiles_x = p.tiles_x;
@@ -158,44 +161,63 @@ TileBins bin_nodes(const RenderParams& p, const std::vector<cpu64::NodeT>& nodes
   const bool masks = ts <= kPixelMaskMaxTile && count[tiles] <= kPixelMaskMaxEntries;
   const uint64_t whole_tile = ts == 8 ? ~uint64_t{0} : (uint64_t{1} << (ts * ts)) - 1;
   if (masks) bins.pixel_mask.resize(count[tiles]);
-  std::vector<int> spans;
   std::vector<uint32_t> cursor(bins.offset.begin(), bins.offset.end() - 1);
-  // Fill front to back: the ray math stops gathering at the first node that begins beyond
-  // what it needs, and the nodes arrive almost sorted for its insertion sort.
-  for (uint32_t n : depth_order(p, nodes)) {
-    const int* b = &rect[4 * n];
-    if (b[0] > b[1]) continue;
-    bool spanned = false;
-    if (masks) {  // the rows' spans of this node, then each of its entries' mask from them
-      spans.resize(2 * static_cast<size_t>(b[3] - b[2] + 1));
-      spanned = sphere_row_spans(p, float_node(nodes[n]).centre_radius, b[2], b[3], spans.data());
-    }
-    for (int ty = b[2] / ts; ty <= b[3] / ts; ++ty) {
-      // The columns every row of the tile row covers (inner) and any covers (outer): tiles
-      // inside the one are whole, outside the other empty, and only the rest go row by row.
-      int inner_lo = INT_MIN, inner_hi = INT_MAX, outer_lo = INT_MAX, outer_hi = INT_MIN;
-      if (spanned) {
-        int y0 = std::max(ty * ts, b[2]), y1 = std::min(ty * ts + ts - 1, b[3]);
-        if (y0 != ty * ts || y1 != ty * ts + ts - 1) inner_lo = INT_MAX;  // rows outside the rectangle are empty
-        for (int y = y0; y <= y1; ++y) {
-          int lo = spans[2 * (y - b[2])], hi = spans[2 * (y - b[2]) + 1];
-          inner_lo = std::max(inner_lo, lo), inner_hi = std::min(inner_hi, hi);
-          if (lo <= hi) outer_lo = std::min(outer_lo, lo), outer_hi = std::max(outer_hi, hi);
+  const std::vector<uint32_t> order = depth_order(p, nodes);
+  // Fills the lists of tile rows [ty_begin, ty_end): each node's entries there, front to back
+  // (the ray math stops gathering at the first node that begins beyond what it needs, and the
+  // nodes arrive almost sorted for its insertion sort), with their masks. Bands of tile rows
+  // share nothing they write, so two threads can fill two bands.
+  auto fill = [&](int ty_begin, int ty_end) {
+    std::vector<int> spans;
+    for (size_t k = 0; k < order.size(); ++k) {
+      // the nodes come in depth order, scattered in memory: fetch a few ahead
+      if (k + 8 < order.size()) {
+        __builtin_prefetch(&rect[4 * static_cast<size_t>(order[k + 8])]);
+        if (masks) __builtin_prefetch(&nodes[order[k + 8]]);
+      }
+      const uint32_t n = order[k];
+      const int* b = &rect[4 * n];
+      const int r0 = std::max(b[2], ty_begin * ts), r1 = std::min(b[3], ty_end * ts - 1);  // its rows in the band
+      if (b[0] > b[1] || r0 > r1) continue;
+      bool spanned = false;
+      if (masks) {  // the rows' spans of this node, then each of its entries' mask from them
+        spans.resize(2 * static_cast<size_t>(r1 - r0 + 1));
+        spanned = sphere_row_spans(p, float_node(nodes[n]).centre_radius, r0, r1, spans.data());
+      }
+      for (int ty = r0 / ts; ty <= r1 / ts; ++ty) {
+        // The columns every row of the tile row covers (inner) and any covers (outer): tiles
+        // inside the one are whole, outside the other empty, and only the rest go row by row.
+        int inner_lo = INT_MIN, inner_hi = INT_MAX, outer_lo = INT_MAX, outer_hi = INT_MIN;
+        if (spanned) {
+          int y0 = std::max(ty * ts, r0), y1 = std::min(ty * ts + ts - 1, r1);
+          if (y0 != ty * ts || y1 != ty * ts + ts - 1) inner_lo = INT_MAX;  // rows outside the rectangle are empty
+          for (int y = y0; y <= y1; ++y) {
+            int lo = spans[2 * (y - r0)], hi = spans[2 * (y - r0) + 1];
+            inner_lo = std::max(inner_lo, lo), inner_hi = std::min(inner_hi, hi);
+            if (lo <= hi) outer_lo = std::min(outer_lo, lo), outer_hi = std::max(outer_hi, hi);
+          }
+        }
+        for (int tx = b[0] / ts; tx <= b[1] / ts; ++tx) {
+          uint32_t e = cursor[static_cast<size_t>(ty) * p.tiles_x + tx]++;
+          bins.node_index[e] = static_cast<uint32_t>(n);
+          if (!masks) continue;
+          int x0 = tx * ts, x1 = x0 + ts - 1;
+          if (!spanned || (inner_lo <= x0 && inner_hi >= x1))
+            bins.pixel_mask[e] = whole_tile;
+          else if (outer_hi < x0 || outer_lo > x1)
+            bins.pixel_mask[e] = 0;
+          else
+            bins.pixel_mask[e] = tile_pixel_mask(ts, tx, ty, r0, r1, spans.data());
         }
       }
-      for (int tx = b[0] / ts; tx <= b[1] / ts; ++tx) {
-        uint32_t e = cursor[static_cast<size_t>(ty) * p.tiles_x + tx]++;
-        bins.node_index[e] = static_cast<uint32_t>(n);
-        if (!masks) continue;
-        int x0 = tx * ts, x1 = x0 + ts - 1;
-        if (!spanned || (inner_lo <= x0 && inner_hi >= x1))
-          bins.pixel_mask[e] = whole_tile;
-        else if (outer_hi < x0 || outer_lo > x1)
-          bins.pixel_mask[e] = 0;
-        else
-          bins.pixel_mask[e] = tile_pixel_mask(ts, tx, ty, b[2], b[3], spans.data());
-      }
     }
+  };
+  if (threads < 2 || count[tiles] < kBinningThreadEntries) {
+    fill(0, p.tiles_y);
+  } else {  // two bands of about the same number of entries
+    int mid = 1;
+    while (mid < p.tiles_y - 1 && count[static_cast<size_t>(mid) * p.tiles_x] < count[tiles] / 2) ++mid;
+    parallel_rows(2, 2, [&](size_t band) { band == 0 ? fill(0, mid) : fill(mid, p.tiles_y); });
   }
   return bins;
 }

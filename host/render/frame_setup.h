@@ -113,7 +113,10 @@ bool sphere_pixel_bounds(const RenderParams& params, glm::dvec3 centre, double r
 std::vector<uint32_t> depth_order(const RenderParams& params, const std::vector<cpu64::NodeT>& nodes);
 
 // The host binning: each node's rectangle from tile_bounds.h in float, exactly as the device.
-TileBins bin_nodes(const RenderParams& params, const std::vector<cpu64::NodeT>& nodes);
+// With `threads` 2 and kBinningThreadEntries entries or more, two threads fill two bands of tile
+// rows (the same lists and masks as one).
+TileBins bin_nodes(const RenderParams& params, const std::vector<cpu64::NodeT>& nodes, int threads = 2);
+constexpr uint64_t kBinningThreadEntries = uint64_t{1} << 18;
 
 // Build-time defines that pick the frame's kernel variant (kernel, mode, method, ray cache
 // size from the longest tile list, per-node colour).
