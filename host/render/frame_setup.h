@@ -30,8 +30,8 @@ struct TileBins {
 // bin_nodes builds pixel masks for tiles of up to kPixelMaskMaxTile pixels a side and lists of
 // up to kPixelMaskMaxEntries entries in all (128 MiB of masks: beyond, the lists alone).
 // Measured (README, "Pixel masks"): on the SPH frames more than half the entries a ray's
-// scans looked at missed it; the masks made the render kernel 13% (bunny) and 35% (dam
-// break) faster, for 7-10 ms more binning on one core.
+// scans looked at missed it; the masks made the render kernel 13% (bunny), 35% (dam break) and
+// 39% (dense 10^5) faster, for 4-31 ms more binning.
 constexpr int kPixelMaskMaxTile = 8;
 constexpr size_t kPixelMaskMaxEntries = size_t{1} << 24;
 
