@@ -656,7 +656,8 @@ BC_FN int solve_cluster(BC_CONSTANT const RenderParams* p, RaySet* rs, int first
     } else { /* inside: guess the exits of the nodes' own iso-spheres (mirror of the entry) */
       for (int k = first; k < last && k < first + BC_NEWTON_GUESSES && !found; ++k) {
         int c = rs->order[k];
-        found = newton_solve(p, rs, clamp(2 * rs->rec_b[c] - ray_cache_guess(rs, c), A, B), A, B, &res->iterations, root);
+        real exit_guess = 2 * rs->rec_b[c] - ray_cache_guess(rs, c);
+        found = newton_solve(p, rs, clamp(exit_guess, A, B), A, B, &res->iterations, root);
       }
     }
   }

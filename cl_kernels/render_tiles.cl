@@ -2,9 +2,9 @@
  * binned to its tile. The variant (BC_KERNEL, BC_MODE, BC_METHOD, BC_RAY_CAPACITY, and
  * BC_FEATURE_NODE_COLOR when the scene colours per node) comes from build-time defines chosen
  * from the scene; BC_FEATURE_PIXEL_MASKS when the host's binning gave each list entry the
- * pixels of its tile that the node's support may cover (frame_setup.h); with BC_TILE_STAGE_CAPACITY a work-group is one tile, which stages its list
- * in local memory first (tile_stage.h). Also the 8-bit sRGB packing of the shaded colour for
- * display. */
+ * pixels of its tile that the node's support may cover (frame_setup.h); with
+ * BC_TILE_STAGE_CAPACITY a work-group is one tile, which stages its list in local memory first
+ * (tile_stage.h). Also the 8-bit sRGB packing of the shaded colour for display. */
 #include "device_compat.h"
 #include "shared_types.h"
 typedef Node NodeT;

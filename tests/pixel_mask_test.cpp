@@ -41,7 +41,8 @@ MaskCheck check_masks(const FrameSetup& frame)
             cpu32::RayNode r;
             float h;
             glm::vec3 dir = cpu32::camera_ray(&p, i, j);
-            bool meets = cpu32::ray_node_along(c, n.centre_radius.w, n.strength_hull.w, n.strength_hull.x, dir, 0, &r, &h);
+            bool meets =
+                cpu32::ray_node_along(c, n.centre_radius.w, n.strength_hull.w, n.strength_hull.x, dir, 0, &r, &h);
             bool bit = (bins.pixel_mask[e] >> (y * ts + x)) & 1;
             if (meets) {
               ++out.met;
@@ -169,7 +170,8 @@ TEST(PixelMasksRender, SameImageWithAndWithoutMasks)
     ASSERT_EQ(a.pixels.size(), b.pixels.size());
     ASSERT_GT(a.stats.hits, a.pixels.size() / 5) << "the block must fill the view";
     size_t differ = 0;
-    for (size_t k = 0; k < a.pixels.size(); ++k) differ += std::memcmp(&a.pixels[k], &b.pixels[k], sizeof(PixelResult)) != 0;
+    for (size_t k = 0; k < a.pixels.size(); ++k)
+      differ += std::memcmp(&a.pixels[k], &b.pixels[k], sizeof(PixelResult)) != 0;
     EXPECT_EQ(differ, 0u) << mode_name(mode);
   }
 }
