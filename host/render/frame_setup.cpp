@@ -159,7 +159,7 @@ TileBins bin_nodes(const RenderParams& p, const std::vector<cpu64::NodeT>& nodes
   bins.offset.assign(count.begin(), count.end());
   bins.node_index.resize(count[tiles]);
   const bool masks = ts <= kPixelMaskMaxTile && count[tiles] <= kPixelMaskMaxEntries;
-  const uint64_t whole_tile = ts == 8 ? ~uint64_t{0} : (uint64_t{1} << (ts * ts)) - 1;
+  const uint64_t whole_tile = ts >= 8 ? ~uint64_t{0} : (uint64_t{1} << (ts * ts)) - 1;  // unused past 8
   if (masks) bins.pixel_mask.resize(count[tiles]);
   std::vector<uint32_t> cursor(bins.offset.begin(), bins.offset.end() - 1);
   const std::vector<uint32_t> order = depth_order(p, nodes);
