@@ -4,7 +4,6 @@
 // and the same image as host binning. Also the shared tile bound: its float result contains
 // the double one (conservative).
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -191,10 +190,7 @@ TEST(DeviceBinning, ImageIdenticalToHostBinned)
     EXPECT_EQ(dev.stats.tile_entries, host.stats.tile_entries);
     ASSERT_EQ(host.pixels.size(), dev.pixels.size());
     ASSERT_GT(host.stats.hits, host.pixels.size() / 20) << "the scene must show a surface";
-    size_t differ = 0;
-    for (size_t k = 0; k < host.pixels.size(); ++k)
-      differ += std::memcmp(&host.pixels[k], &dev.pixels[k], sizeof(PixelResult)) != 0;
-    EXPECT_EQ(differ, 0u) << mode_name(mode);
+    EXPECT_EQ(differing_pixels(host, dev), 0u) << mode_name(mode);
   }
 }
 
@@ -290,9 +286,7 @@ TEST(DeviceNodes, SamePixelsAsHostNodes)
     EXPECT_EQ(a.stats.tile_entries, b.stats.tile_entries);
     ASSERT_GT(a.stats.hits, a.pixels.size() / 10);
     ASSERT_EQ(a.pixels.size(), b.pixels.size());
-    size_t differ = 0;
-    for (size_t k = 0; k < a.pixels.size(); ++k) differ += std::memcmp(&a.pixels[k], &b.pixels[k], sizeof(PixelResult)) != 0;
-    EXPECT_EQ(differ, 0u) << mode_name(mode);
+    EXPECT_EQ(differing_pixels(a, b), 0u) << mode_name(mode);
   }
 }
 

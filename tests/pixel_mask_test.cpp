@@ -5,7 +5,6 @@
 // wide and narrow views, odd image sizes and tiles of 4 and 8; the masks leave most missing
 // pixels out (else they would save nothing); one and two binning threads give the same; and the
 // device's image is the same, byte for byte, with and without them.
-#include <cstring>
 #include <random>
 
 #include "test_support.h"
@@ -169,10 +168,7 @@ TEST(PixelMasksRender, SameImageWithAndWithoutMasks)
     EXPECT_EQ(renderer.build_options().find("BC_FEATURE_PIXEL_MASKS"), std::string::npos);
     ASSERT_EQ(a.pixels.size(), b.pixels.size());
     ASSERT_GT(a.stats.hits, a.pixels.size() / 5) << "the block must fill the view";
-    size_t differ = 0;
-    for (size_t k = 0; k < a.pixels.size(); ++k)
-      differ += std::memcmp(&a.pixels[k], &b.pixels[k], sizeof(PixelResult)) != 0;
-    EXPECT_EQ(differ, 0u) << mode_name(mode);
+    EXPECT_EQ(differing_pixels(a, b), 0u) << mode_name(mode);
   }
 }
 

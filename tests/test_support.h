@@ -2,6 +2,7 @@
 // Shared helpers for the tests: scenes built in code, the PoCL device, comparisons.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -69,6 +70,15 @@ inline std::string file_bytes(const std::filesystem::path& p)
 }
 
 inline bool is_hit(const PixelResult& p) { return p.status == BC_STATUS_NEWTON || p.status == BC_STATUS_INTERVAL; }
+
+// Pixels whose PixelResult differs in any byte (images of the same size).
+inline size_t differing_pixels(const RenderedImage& a, const RenderedImage& b)
+{
+  size_t differ = 0;
+  for (size_t k = 0; k < a.pixels.size() && k < b.pixels.size(); ++k)
+    differ += std::memcmp(&a.pixels[k], &b.pixels[k], sizeof(PixelResult)) != 0;
+  return differ;
+}
 
 // Ray direction of pixel (i, j) in double, from the scene's camera (the formula).
 inline glm::dvec3 pixel_ray(const Scene& s, int i, int j)

@@ -107,7 +107,7 @@ uint64_t tile_pixel_mask(int ts, int tx, int ty, int j0, int j1, const int* span
 {
   uint64_t mask = 0;
   int x0 = tx * ts, y0 = ty * ts;
-  uint64_t row_bits = ts == 8 ? 0xffu : (uint64_t{1} << ts) - 1;
+  uint64_t row_bits = (uint64_t{1} << ts) - 1;  // ts <= kPixelMaskMaxTile
   for (int y = std::max(y0, j0); y <= std::min(y0 + ts - 1, j1); ++y) {
     int lo = std::max(spans[2 * (y - j0)], x0), hi = std::min(spans[2 * (y - j0) + 1], x0 + ts - 1);
     if (lo > hi) continue;
