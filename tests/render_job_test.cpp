@@ -16,6 +16,7 @@
 #include "cli_runner.h"
 #include "core/error.h"
 #include "io/exr_file.h"
+#include "io/particle_reader.h"
 #include "test_support.h"
 
 namespace bc::test {
@@ -111,6 +112,106 @@ TEST(RenderJob, DeviceStartsBesideTheSceneReadAndItsErrorsReachTheJob)
   EXPECT_EQ(&session.runtime(), started);
   EXPECT_GT(r.image.stats.hits, 0u);
   EXPECT_EQ(r.device, started->description());
+}
+
+// The variant a job expects before its frame is prepared (expected_variant_defines) is the one
+// the frame gets: a small scene with a short list and no masks (tile 16), a fluid whose volumes
+// turn `sph` into `sum` with masks (tile 8), per-particle colours in ratio mode, device binning.
+TEST(RenderJob, ExpectedVariantIsTheVariantOfThePreparedFrame)
+{
+  Scene def = load_patched_scene({kScene, {}, {}, {}, {}}, {});
+  EXPECT_EQ(expected_variant_defines(def, Binning::Auto), variant_defines(prepare_frame(def)));
+  EXPECT_EQ(variant_defines(prepare_frame(def)).at("BC_RAY_CAPACITY"), "4");
+
+  ParticleSet fluid;
+  fluid.source = "generated fluid block";
+  for (int x = 0; x < 12; ++x)
+    for (int y = 0; y < 12; ++y)
+      for (int z = 0; z < 12; ++z) {
+        fluid.positions.push_back({0.05 * x, 0.05 * y, 0.05 * z});
+        fluid.velocity.push_back({0.1 * x, 0, 0});
+      }
+  Scene sph = particle_scene(fluid, 0.1, 1.0);
+  sph.field.kernel = BC_KERNEL_CUBIC;
+  sph.field.mode = BC_MODE_SPH;
+  sph.field.threshold = 0.6;
+  sph.render.tile_size = 8;
+  sph.camera.width = sph.camera.height = 48;
+  std::map<std::string, std::string> expected = expected_variant_defines(sph, Binning::Auto);
+  FrameSetup sph_frame = prepare_frame(resolve_job_scene(sph, nullptr));
+  EXPECT_EQ(expected, variant_defines(sph_frame));
+  EXPECT_EQ(expected.at("BC_MODE"), std::to_string(BC_MODE_SUM));
+  EXPECT_EQ(expected.count("BC_FEATURE_PIXEL_MASKS"), 1u);
+
+  Scene coloured = sph;
+  coloured.field.mode = BC_MODE_RATIO;
+  coloured.material.color_by = "velocity";
+  EXPECT_EQ(expected_variant_defines(coloured, Binning::Auto), variant_defines(prepare_frame(coloured)));
+  EXPECT_EQ(expected_variant_defines(coloured, Binning::Auto).count("BC_FEATURE_NODE_COLOR"), 1u);
+  // Device binning: the render takes the longest list from the device's lists, the host's same.
+  FrameSetup host_binned = prepare_frame(coloured);
+  uint32_t longest = 0;
+  for (size_t t = 0; t + 1 < host_binned.bins.offset.size(); ++t)
+    longest = std::max(longest, host_binned.bins.offset[t + 1] - host_binned.bins.offset[t]);
+  EXPECT_EQ(expected_variant_defines(coloured, Binning::Device),
+            variant_defines(prepare_frame(coloured, Binning::Device), longest));
+  EXPECT_EQ(expected_variant_defines(coloured, Binning::Device).count("BC_FEATURE_PIXEL_MASKS"), 0u);
+}
+
+// The device's thread loads the expected variant from the program cache while the job reads its
+// scene: the render then finds it in memory and makes no program of its own; a wrong expectation
+// costs a second program only, and one not in the cache none. The pixels are the same each way.
+TEST(RenderJob, VariantLoadsFromTheCacheBesideTheSceneRead)
+{
+  fs::path dir = fresh_dir("variant_ahead");
+  auto png_job = [&](const std::string& name) {
+    RenderRequest q = small_request(40, 32);
+    q.outputs = {(dir / name).string()};
+    q.keep_pixels = false;  // the PNG-only variant
+    return q;
+  };
+  std::string reference;
+  {
+    RenderSession warm;  // both variants in the on-disk cache
+    RenderResult png = run_render_job(warm, png_job("warm.png"), nullptr);
+    run_render_job(warm, small_request(40, 32), nullptr);
+    reference = file_bytes(dir / "warm.png");
+    ASSERT_FALSE(reference.empty());
+    EXPECT_EQ(png.build_options.find("BC_FEATURE_IMAGE_ONLY") != std::string::npos, true) << png.build_options;
+  }
+  {
+    RenderSession session;
+    RenderResult r = run_render_job(session, png_job("ahead.png"), nullptr);
+    EXPECT_TRUE(r.build_loaded_ahead);
+    EXPECT_TRUE(r.build_cached);
+    EXPECT_EQ(r.session_programs_made, 1u);
+    EXPECT_EQ(file_bytes(dir / "ahead.png"), reference);
+    RenderResult again = run_render_job(session, png_job("again.png"), nullptr);
+    EXPECT_FALSE(again.build_loaded_ahead);  // the second job's variant was in memory already
+    EXPECT_EQ(again.session_programs_made, 1u);
+  }
+  {
+    RenderSession session;
+    session.start_runtime();
+    RenderRequest full = small_request(40, 32);
+    Scene scene = load_patched_scene(full.source, full.patch);
+    session.expect_variant({expected_variant_defines(scene, Binning::Auto), scene.render.tile_size, false});
+    RenderResult r = run_render_job(session, png_job("wrong.png"), nullptr);  // its own expectation comes second
+    EXPECT_FALSE(r.build_loaded_ahead);
+    EXPECT_EQ(r.session_programs_made, 2u);
+    EXPECT_EQ(file_bytes(dir / "wrong.png"), reference);
+  }
+  {
+    RenderSession session;
+    session.start_runtime();
+    std::map<std::string, std::string> uncached = {{"BC_KERNEL", "0"}, {"BC_MODE", "0"}, {"BC_METHOD", "1"},
+                                                   {"BC_RAY_CAPACITY", "4"}, {"BC_TEST_NEVER_BUILT", "1"}};
+    session.expect_variant({uncached, 16, true});
+    RenderResult r = run_render_job(session, png_job("uncached.png"), nullptr);
+    EXPECT_FALSE(r.build_loaded_ahead);
+    EXPECT_EQ(r.session_programs_made, 1u);
+    EXPECT_EQ(file_bytes(dir / "uncached.png"), reference);
+  }
 }
 
 // A scene in memory renders as the same scene read from its file.

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <deque>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -29,25 +30,26 @@ namespace {
 // such thread ends before the process does.
 class DeviceStarter {
  public:
-  static std::future<std::unique_ptr<ClRuntime>> start(const std::string& device)
+  // Runs `step` on the thread, after the steps queued before it.
+  static std::future<void> run(std::function<void()> step)
   {
     static DeviceStarter* starter = new DeviceStarter;  // never destroyed: its thread outlives static destruction
-    std::packaged_task<std::unique_ptr<ClRuntime>()> task([device] { return std::make_unique<ClRuntime>(device); });
-    std::future<std::unique_ptr<ClRuntime>> started = task.get_future();
+    std::packaged_task<void()> task(std::move(step));
+    std::future<void> done = task.get_future();
     {
       std::lock_guard<std::mutex> lock(starter->mutex_);
       starter->tasks_.push_back(std::move(task));
     }
     starter->wake_.notify_one();
-    return started;
+    return done;
   }
 
  private:
-  DeviceStarter() { std::thread([this] { run(); }).detach(); }
-  [[noreturn]] void run()
+  DeviceStarter() { std::thread([this] { loop(); }).detach(); }
+  [[noreturn]] void loop()
   {
     for (;;) {
-      std::packaged_task<std::unique_ptr<ClRuntime>()> task;
+      std::packaged_task<void()> task;
       {
         std::unique_lock<std::mutex> lock(mutex_);
         wake_.wait(lock, [this] { return !tasks_.empty(); });
@@ -59,7 +61,7 @@ class DeviceStarter {
   }
   std::mutex mutex_;
   std::condition_variable wake_;
-  std::deque<std::packaged_task<std::unique_ptr<ClRuntime>()>> tasks_;
+  std::deque<std::packaged_task<void()>> tasks_;
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t0)
@@ -130,6 +132,14 @@ const char* host_engine_description(RenderEngine engine)
                                        : "double render (the render path's algorithm in C++ double, 2 threads)";
 }
 
+std::string kernel_variant_origin(const RenderResult& r)
+{
+  if (r.build_loaded_ahead) return "loaded from cache beside the scene's read";
+  char seconds[32];
+  std::snprintf(seconds, sizeof seconds, " in %.2f s", r.image.stats.build_seconds);
+  return (r.build_cached ? "loaded from cache" : "built") + std::string(seconds);
+}
+
 ExrCamera exr_camera(const Camera& camera)
 {
   CameraMatrices m = camera_matrices(camera);
@@ -168,18 +178,38 @@ RenderSession::~RenderSession()
   // A job that failed before it needed the device: the start still finishes (and its error,
   // if any, is dropped: the job's own is the one reported).
   if (starting_.valid()) starting_.wait();
+  if (preloading_.valid()) preloading_.wait();
 }
 
 void RenderSession::start_runtime()
 {
   if (external_ || runtime_ || starting_.valid()) return;
-  starting_ = DeviceStarter::start(device_);
+  started_ = std::make_shared<std::unique_ptr<ClRuntime>>();
+  starting_ = DeviceStarter::run([device = device_, started = started_] { *started = std::make_unique<ClRuntime>(device); });
+}
+
+void RenderSession::expect_variant(ExpectedVariant variant)
+{
+  if (!starting_.valid() || preloading_.valid()) return;
+  // After the start, on its thread: the runtime is the thread's until runtime() waits for both.
+  preloading_ = DeviceStarter::run([started = started_, v = std::move(variant)] {
+    if (!*started) return;  // the start failed: runtime() reports it
+    try {
+      load_cached_render_variant(**started, v.frame_defines, v.tile_size, v.image_only);
+    } catch (const std::exception&) {
+      // Only the early load failed: the render makes the program itself and reports its error.
+    }
+  });
 }
 
 ClRuntime& RenderSession::runtime()
 {
   if (external_) return *external_;
-  if (!runtime_ && starting_.valid()) runtime_ = starting_.get();  // rethrows the start's error
+  if (!runtime_ && starting_.valid()) {
+    starting_.get();  // rethrows the start's error
+    if (preloading_.valid()) preloading_.get();
+    runtime_ = std::move(*started_);
+  }
   if (!runtime_) runtime_ = std::make_unique<ClRuntime>(device_);
   return *runtime_;
 }
@@ -243,6 +273,11 @@ RenderResult run_render_job(RenderSession& session, const RenderRequest& q, std:
   }
   validate_scene(scene);
   result.samples = q.samples;
+  // Outputs that are all PNG: the device brings back only the 8-bit image and the counts.
+  const bool png_only = side == 1 && !q.outputs.empty() &&
+                        std::all_of(q.outputs.begin(), q.outputs.end(), [](const std::string& o) { return writes_only_rgba8(o); });
+  if (on_device && scene.render.k_largest <= 0)  // the ambient grid's path makes other programs
+    session.expect_variant({expected_variant_defines(scene, q.binning), scene.render.tile_size, png_only && !q.keep_pixels});
 
   if (scene.field.mode == BC_MODE_SPH) {
     bool host = sph_volumes_on_host(scene.nodes.size(), on_device ? &session : nullptr);
@@ -276,8 +311,6 @@ RenderResult run_render_job(RenderSession& session, const RenderRequest& q, std:
     img.stats.tile_entries = frame.bins.node_index.size();
   } else {
     DeviceRenderer& renderer = session.renderer();
-    bool png_only = side == 1 && !q.outputs.empty() &&
-                    std::all_of(q.outputs.begin(), q.outputs.end(), [](const std::string& o) { return writes_only_rgba8(o); });
     std::vector<uint8_t> rgba8;
     RenderOutputs outputs;
     if (png_only) {
@@ -291,8 +324,9 @@ RenderResult run_render_job(RenderSession& session, const RenderRequest& q, std:
       if (r == 0) {
         result.build_options = renderer.build_options();
         result.build_cached = session.runtime().last_build_was_cached();
-        log_line(log, "blobcast: kernel variant: %s (%s in %.2f s)\n", result.build_options.c_str(),
-                 result.build_cached ? "loaded from cache" : "built", img.stats.build_seconds);
+        result.build_loaded_ahead = session.runtime().last_build_was_loaded_ahead();
+        log_line(log, "blobcast: kernel variant: %s (%s)\n", result.build_options.c_str(),
+                 kernel_variant_origin(result).c_str());
       }
     }
   }
@@ -334,6 +368,7 @@ nlohmann::json render_stats_json(const RenderResult& r)
   j["device"] = r.device;
   j["kernel_variant"] = r.build_options;
   j["kernel_variant_cached"] = r.build_cached;
+  j["kernel_variant_loaded_ahead"] = r.build_loaded_ahead;
   j["scene"] = {{"source", r.scene.source},
                 {"nodes", r.scene.nodes.size()},
                 {"kernel", kernel_name(p.kernel_family)},

@@ -5,6 +5,7 @@
 // the OpenCL context and the compiled kernels for the jobs after the first.
 #include <cstdio>
 #include <future>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -67,6 +68,14 @@ struct RenderRequest {
   bool keep_pixels = true;
 };
 
+// The render variant a job expects (expected_variant_defines, and what render_program_defines
+// adds for the device), for the device's thread to load from the program cache.
+struct ExpectedVariant {
+  std::map<std::string, std::string> frame_defines;
+  int tile_size = 0;
+  bool image_only = false;
+};
+
 // The OpenCL device and the render kernels, made on the first device job and reused by the next.
 class RenderSession {
  public:
@@ -81,6 +90,11 @@ class RenderSession {
   // volumes and bins its tiles meanwhile (an OpenCL implementation takes tens of milliseconds
   // to load and start: PoCL's LLVM). runtime() waits for it and rethrows its error, if any.
   void start_runtime();
+  // The variant the job will render, once its scene is read: the device's thread loads it from
+  // the program cache after the start, beside the job's volumes and binning (a cached program
+  // is milliseconds of LLVM bitcode parsing in clBuildProgram). Not cached, or no start
+  // pending: nothing.
+  void expect_variant(ExpectedVariant variant);
   ClRuntime& runtime();
   DeviceRenderer& renderer();
   bool has_runtime() const { return external_ || runtime_ || starting_.valid(); }
@@ -93,7 +107,10 @@ class RenderSession {
   std::string device_;
   ClRuntime* external_ = nullptr;
   std::unique_ptr<ClRuntime> runtime_;
-  std::future<std::unique_ptr<ClRuntime>> starting_;  // start_runtime's, until runtime() takes it
+  // start_runtime's runtime, made on the device's thread, and the futures of that start and of
+  // expect_variant's load, until runtime() takes it.
+  std::shared_ptr<std::unique_ptr<ClRuntime>> started_;
+  std::future<void> starting_, preloading_;
   std::unique_ptr<DeviceRenderer> renderer_;
   size_t jobs_ = 0;
 };
@@ -106,6 +123,7 @@ struct RenderResult {
   std::string device;          // the device's description, or the host renderer's
   std::string build_options;   // the kernel variant (device renders)
   bool build_cached = false;
+  bool build_loaded_ahead = false;  // loaded from the cache beside the scene's read (expect_variant)
   size_t session_jobs = 0;           // this job included
   size_t session_programs_made = 0;  // kernel programs built or loaded by the session so far
   size_t particles_read = 0;   // SceneSource::particles_path
@@ -113,6 +131,8 @@ struct RenderResult {
   std::vector<std::string> written;
   ImageWriteOptions image_options;  // as the outputs were written: the request's, with the camera
 };
+// The log's account of the kernel variant: "built in 1.20 s", "loaded from cache in 0.01 s", ...
+std::string kernel_variant_origin(const RenderResult& result);
 
 // The camera's matrices as the EXR attributes (scene/camera_matrices.h).
 ExrCamera exr_camera(const Camera& camera);

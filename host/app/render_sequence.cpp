@@ -122,8 +122,8 @@ size_t render_sequence(RenderSession& session, const SequenceRequest& q, std::FI
     if (camera) request.patch.camera = *camera;  // then the patch's width and height, if any
     RenderResult r = run_render_job(session, request, nullptr);
     if (first_render && on_device && log)
-      std::fprintf(log, "blobcast: kernel variant: %s (%s in %.2f s)\n", r.build_options.c_str(),
-                   r.build_cached ? "loaded from cache" : "built", r.image.stats.build_seconds);
+      std::fprintf(log, "blobcast: kernel variant: %s (%s)\n", r.build_options.c_str(),
+                   kernel_variant_origin(r).c_str());
     first_render = false;
     const RenderStats& s = r.image.stats;
     std::string wrote;

@@ -178,6 +178,7 @@ void ClRuntime::forget_programs()
 {
   programs_forgotten_ += programs_.size();
   programs_.clear();
+  ahead_.clear();
 }
 
 std::string ClRuntime::description() const
@@ -194,12 +195,33 @@ size_t ClRuntime::max_work_group_size() const
 
 cl_program ClRuntime::program(const std::string& main_file, const std::map<std::string, std::string>& defines)
 {
+  return make_program(main_file, defines, true);
+}
+
+bool ClRuntime::load_cached_program(const std::string& main_file, const std::map<std::string, std::string>& defines)
+{
+  std::string options = last_options_;
+  bool cached = last_cached_, ahead = last_ahead_;
+  size_t before = programs_.size();
+  bool loaded = make_program(main_file, defines, false) != nullptr;
+  if (programs_.size() > before) ahead_.insert(main_file + "|" + last_options_);
+  last_options_ = options;  // the log names the programs the renders asked for
+  last_cached_ = cached;
+  last_ahead_ = ahead;
+  return loaded;
+}
+
+cl_program ClRuntime::make_program(const std::string& main_file, const std::map<std::string, std::string>& defines,
+                                   bool build_if_absent)
+{
   std::string options = "-cl-std=CL1.2 -cl-single-precision-constant";
   for (const auto& [k, v] : defines) options += " -D" + k + "=" + v;
   last_options_ = options;
   std::string key = main_file + "|" + options;
+  last_ahead_ = false;
   if (auto it = programs_.find(key); it != programs_.end()) {
     last_cached_ = true;
+    if (build_if_absent) last_ahead_ = ahead_.erase(key) > 0;  // the first program() call after the early load
     return it->second.h;
   }
   std::string source = "// build options: " + options + "\n" + kernel_source(main_file);
@@ -229,6 +251,7 @@ cl_program ClRuntime::program(const std::string& main_file, const std::map<std::
       }
     }
   }
+  if (!prog.h && !build_if_absent) return nullptr;
   if (!prog.h) {
     const char* src = source.c_str();
     size_t len = source.size();

@@ -3,6 +3,7 @@
 // a cached program out; build failures throw with the full log (after OpenMM's OpenCLContext).
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -52,9 +53,14 @@ class ClRuntime {
   // Builds (or returns from the in-process or on-disk cache) the program whose main file is
   // `main_file` (one of the embedded kernel sources) with -D for each define.
   cl_program program(const std::string& main_file, const std::map<std::string, std::string>& defines);
+  // The same program, only from the on-disk cache (never compiled): false when it is not
+  // there. For loading a variant ahead of its render; the log's last_build_* stay as they were.
+  bool load_cached_program(const std::string& main_file, const std::map<std::string, std::string>& defines);
   // The options string of the last program() call, for the log.
   const std::string& last_build_options() const { return last_options_; }
   bool last_build_was_cached() const { return last_cached_; }
+  // The last program() call found a program load_cached_program had loaded (the first such call).
+  bool last_build_was_loaded_ahead() const { return last_ahead_; }
   // Programs made in this process (built, or loaded from the on-disk cache), not found in memory.
   size_t programs_made() const { return programs_.size() + programs_forgotten_; }
   // Drops the in-process programs, so the next program() call reads the kernel sources again
@@ -62,13 +68,16 @@ class ClRuntime {
   void forget_programs();
 
  private:
+  cl_program make_program(const std::string& main_file, const std::map<std::string, std::string>& defines,
+                          bool build_if_absent);
   DeviceInfo device_;
   ClContext context_;
   ClQueue queue_;  // released before the context, the programs before both
   std::map<std::string, ClProgram> programs_;
   size_t programs_forgotten_ = 0;
+  std::set<std::string> ahead_;  // keys load_cached_program added that no program() call asked for yet
   std::string last_options_;
-  bool last_cached_ = false;
+  bool last_cached_ = false, last_ahead_ = false;
 };
 
 // The kernel sources embedded at build time, with #include "x" resolved and #line marks,

@@ -404,9 +404,10 @@ FrameSetup prepare_frame(const Scene& scene, const DeviceNodes& nodes)
   return fs;
 }
 
-std::map<std::string, std::string> variant_defines(const FrameSetup& frame, uint32_t longest)
+namespace {
+
+std::map<std::string, std::string> defines_of(const RenderParams& p, uint32_t longest, bool node_colors, bool pixel_masks)
 {
-  const RenderParams& p = frame.params;
   // The ray cache needs no more room than the longest tile list: a small scene gets small
   // per-ray arrays. Rays behave the same as with the full capacity, which never overflows then.
   int capacity = 4;
@@ -416,9 +417,29 @@ std::map<std::string, std::string> variant_defines(const FrameSetup& frame, uint
                                           {"BC_MODE", std::to_string(p.field_mode)},
                                           {"BC_METHOD", std::to_string(p.method)},
                                           {"BC_RAY_CAPACITY", std::to_string(std::min(capacity, BC_RAY_CAPACITY))}};
-  if (frame.has_node_colors()) d["BC_FEATURE_NODE_COLOR"] = "1";  // only scenes that ask for it pay
-  if (!frame.bins.pixel_mask.empty()) d["BC_FEATURE_PIXEL_MASKS"] = "1";
+  if (node_colors) d["BC_FEATURE_NODE_COLOR"] = "1";  // only scenes that ask for it pay
+  if (pixel_masks) d["BC_FEATURE_PIXEL_MASKS"] = "1";
   return d;
+}
+
+}  // namespace
+
+std::map<std::string, std::string> variant_defines(const FrameSetup& frame, uint32_t longest)
+{
+  return defines_of(frame.params, longest, frame.has_node_colors(), !frame.bins.pixel_mask.empty());
+}
+
+std::map<std::string, std::string> expected_variant_defines(const Scene& scene, Binning binning)
+{
+  RenderParams p{};
+  p.kernel_family = scene.field.kernel;
+  p.field_mode = scene.field.mode == BC_MODE_SPH ? BC_MODE_SUM : scene.field.mode;  // resolve_sph_volumes
+  p.method = scene.render.method;
+  if (binning == Binning::Auto) binning = scene.nodes.size() <= kHostBinningMaxNodes ? Binning::Host : Binning::Device;
+  // No list is longer than the scene; masks as bin_nodes builds them, lists under the limit.
+  uint32_t longest = static_cast<uint32_t>(std::min<size_t>(scene.nodes.size(), 1u << 30));
+  return defines_of(p, longest, !scene.material.color_by.empty(),
+                    binning == Binning::Host && scene.render.tile_size <= kPixelMaskMaxTile);
 }
 
 std::map<std::string, std::string> variant_defines(const FrameSetup& frame)

@@ -122,5 +122,10 @@ constexpr uint64_t kBinningThreadEntries = uint64_t{1} << 18;
 // size from the longest tile list, per-node colour).
 std::map<std::string, std::string> variant_defines(const FrameSetup& frame, uint32_t longest_list);
 std::map<std::string, std::string> variant_defines(const FrameSetup& frame);  // longest from frame.bins
+// The defines variant_defines will most likely give the scene's frame, before it is prepared
+// (volumes resolved, tiles binned): every node taken as one tile's, masks as bin_nodes builds
+// them. A guess, to load the variant early (RenderSession::expect_variant); a wrong one costs
+// that load only.
+std::map<std::string, std::string> expected_variant_defines(const Scene& scene, Binning binning);
 
 }  // namespace bc

@@ -18,6 +18,7 @@ namespace bc {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+const char* const kRenderProgram = "render_tiles.cl";
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // One tile-row band per dispatch keeps each kernel launch short (GPU watchdogs). A CPU has no
@@ -53,6 +54,26 @@ RenderStats summarize(const std::vector<PixelResult>& pixels)
   PixelCount c[BC_PIXEL_COUNTS] = {};
   for (const PixelResult& p : pixels) count_pixel(p, c);
   return stats_of_counts(c, pixels.size());
+}
+
+std::map<std::string, std::string> render_program_defines(std::map<std::string, std::string> defines, int tile_size,
+                                                          bool image_only, const ClRuntime& runtime)
+{
+  // The device's loop layout (kernel_layout.h): part of the variant, so it shows in the log.
+  KernelLayout layout = kernel_layout(runtime.device_info());
+  add_layout_defines(layout, defines);
+  size_t ts = static_cast<size_t>(tile_size);
+  // Staging needs a work-group per tile, which the kernel too must allow (a GPU's registers
+  // can make its limit smaller than the device's: render drops it then).
+  if (ts * ts <= runtime.max_work_group_size()) add_tile_staging_define(layout, defines);
+  if (image_only) defines["BC_FEATURE_IMAGE_ONLY"] = "1";
+  return defines;
+}
+
+bool load_cached_render_variant(ClRuntime& runtime, const std::map<std::string, std::string>& frame_defines,
+                                int tile_size, bool image_only)
+{
+  return runtime.load_cached_program(kRenderProgram, render_program_defines(frame_defines, tile_size, image_only, runtime));
 }
 
 RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& outputs)
@@ -127,19 +148,13 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
 
   if (!masks) masks = indices;  // unread: the variant without BC_FEATURE_PIXEL_MASKS
   auto t_build = Clock::now();
-  std::map<std::string, std::string> defines = variant_defines(fs, stats.longest_list);
-  // The device's loop layout (kernel_layout.h): part of the variant, so it shows in the log.
-  KernelLayout layout = kernel_layout(runtime_.device_info());
-  add_layout_defines(layout, defines);
-  size_t ts = static_cast<size_t>(p.tile_size);
-  bool tile_groups = ts * ts <= runtime_.max_work_group_size();
-  // Staging needs a work-group per tile, which the kernel too must allow (a GPU's registers
-  // can make its limit smaller than the device's): else the variant without.
-  if (tile_groups) add_tile_staging_define(layout, defines);
   // Only the 8-bit image wanted: the variant that writes it and the counted fields directly.
   const bool image_only = outputs.rgba8 && !outputs.read_pixels && !outputs.gl_image;
-  if (image_only) defines["BC_FEATURE_IMAGE_ONLY"] = "1";
-  cl_program program = runtime_.program("render_tiles.cl", defines);
+  std::map<std::string, std::string> defines =
+      render_program_defines(variant_defines(fs, stats.longest_list), p.tile_size, image_only, runtime_);
+  size_t ts = static_cast<size_t>(p.tile_size);
+  bool tile_groups = ts * ts <= runtime_.max_work_group_size();
+  cl_program program = runtime_.program(kRenderProgram, defines);
   ClKernel kernel = make_kernel(program, "render_tiles");
   size_t kernel_max = 0;
   if (defines.count("BC_TILE_STAGE_CAPACITY") &&
@@ -147,7 +162,7 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
                                 nullptr) != CL_SUCCESS ||
        ts * ts > kernel_max)) {
     defines.erase("BC_TILE_STAGE_CAPACITY");
-    program = runtime_.program("render_tiles.cl", defines);
+    program = runtime_.program(kRenderProgram, defines);
     kernel = make_kernel(program, "render_tiles");
   }
   build_options_ = runtime_.last_build_options();

@@ -2,6 +2,7 @@
 // Renders a prepared frame on the OpenCL device, or with the host reference (the same
 // ray math compiled as C++), into per-pixel results and, for display, 8-bit sRGB.
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,16 @@ class DeviceRenderer {
   ClRuntime& runtime_;
   std::string build_options_;
 };
+
+// The render kernel's variant on `runtime`: the frame's defines (variant_defines) with the
+// device's loop layout, tile staging where a work-group can be a tile, and the variant that
+// writes only the 8-bit image.
+std::map<std::string, std::string> render_program_defines(std::map<std::string, std::string> frame_defines, int tile_size,
+                                                          bool image_only, const ClRuntime& runtime);
+// That variant from the on-disk program cache, ahead of its render (never compiled: false when
+// it is not cached); the render then finds it in memory.
+bool load_cached_render_variant(ClRuntime& runtime, const std::map<std::string, std::string>& frame_defines,
+                                int tile_size, bool image_only);
 
 enum class Precision { Float, Double };
 
