@@ -185,7 +185,8 @@ void RenderSession::start_runtime()
 {
   if (external_ || runtime_ || starting_.valid()) return;
   started_ = std::make_shared<std::unique_ptr<ClRuntime>>();
-  starting_ = DeviceStarter::run([device = device_, started = started_] { *started = std::make_unique<ClRuntime>(device); });
+  starting_ = DeviceStarter::run(
+      [device = device_, started = started_] { *started = std::make_unique<ClRuntime>(device); });
 }
 
 void RenderSession::expect_variant(ExpectedVariant variant)
@@ -274,10 +275,12 @@ RenderResult run_render_job(RenderSession& session, const RenderRequest& q, std:
   validate_scene(scene);
   result.samples = q.samples;
   // Outputs that are all PNG: the device brings back only the 8-bit image and the counts.
-  const bool png_only = side == 1 && !q.outputs.empty() &&
-                        std::all_of(q.outputs.begin(), q.outputs.end(), [](const std::string& o) { return writes_only_rgba8(o); });
+  const bool png_only =
+      side == 1 && !q.outputs.empty() &&
+      std::all_of(q.outputs.begin(), q.outputs.end(), [](const std::string& o) { return writes_only_rgba8(o); });
   if (on_device && scene.render.k_largest <= 0)  // the ambient grid's path makes other programs
-    session.expect_variant({expected_variant_defines(scene, q.binning), scene.render.tile_size, png_only && !q.keep_pixels});
+    session.expect_variant(
+        {expected_variant_defines(scene, q.binning), scene.render.tile_size, png_only && !q.keep_pixels});
 
   if (scene.field.mode == BC_MODE_SPH) {
     bool host = sph_volumes_on_host(scene.nodes.size(), on_device ? &session : nullptr);

@@ -406,7 +406,8 @@ FrameSetup prepare_frame(const Scene& scene, const DeviceNodes& nodes)
 
 namespace {
 
-std::map<std::string, std::string> defines_of(const RenderParams& p, uint32_t longest, bool node_colors, bool pixel_masks)
+std::map<std::string, std::string> defines_of(const RenderParams& p, uint32_t longest, bool node_colors,
+                                              bool pixel_masks)
 {
   // The ray cache needs no more room than the longest tile list: a small scene gets small
   // per-ray arrays. Rays behave the same as with the full capacity, which never overflows then.

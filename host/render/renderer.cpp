@@ -56,8 +56,8 @@ RenderStats summarize(const std::vector<PixelResult>& pixels)
   return stats_of_counts(c, pixels.size());
 }
 
-std::map<std::string, std::string> render_program_defines(std::map<std::string, std::string> defines, int tile_size,
-                                                          bool image_only, const ClRuntime& runtime)
+std::map<std::string, std::string> render_program_defines(std::map<std::string, std::string> defines,
+                                                          int tile_size, bool image_only, const ClRuntime& runtime)
 {
   // The device's loop layout (kernel_layout.h): part of the variant, so it shows in the log.
   KernelLayout layout = kernel_layout(runtime.device_info());
@@ -73,7 +73,8 @@ std::map<std::string, std::string> render_program_defines(std::map<std::string, 
 bool load_cached_render_variant(ClRuntime& runtime, const std::map<std::string, std::string>& frame_defines,
                                 int tile_size, bool image_only)
 {
-  return runtime.load_cached_program(kRenderProgram, render_program_defines(frame_defines, tile_size, image_only, runtime));
+  return runtime.load_cached_program(kRenderProgram,
+                                     render_program_defines(frame_defines, tile_size, image_only, runtime));
 }
 
 RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& outputs)

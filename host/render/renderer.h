@@ -44,8 +44,8 @@ class DeviceRenderer {
 // The render kernel's variant on `runtime`: the frame's defines (variant_defines) with the
 // device's loop layout, tile staging where a work-group can be a tile, and the variant that
 // writes only the 8-bit image.
-std::map<std::string, std::string> render_program_defines(std::map<std::string, std::string> frame_defines, int tile_size,
-                                                          bool image_only, const ClRuntime& runtime);
+std::map<std::string, std::string> render_program_defines(std::map<std::string, std::string> frame_defines,
+                                                          int tile_size, bool image_only, const ClRuntime& runtime);
 // That variant from the on-disk program cache, ahead of its render (never compiled: false when
 // it is not cached); the render then finds it in memory.
 bool load_cached_render_variant(ClRuntime& runtime, const std::map<std::string, std::string>& frame_defines,
