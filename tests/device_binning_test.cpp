@@ -35,13 +35,6 @@ TileBins device_lists(const FrameSetup& frame, DeviceTileBins* summary = nullptr
   return out;
 }
 
-uint32_t longest_list(const TileBins& b)
-{
-  uint32_t m = 0;
-  for (size_t t = 0; t + 1 < b.offset.size(); ++t) m = std::max(m, b.offset[t + 1] - b.offset[t]);
-  return m;
-}
-
 void expect_same_lists(const TileBins& host, const TileBins& dev)
 {
   ASSERT_EQ(host.offset.size(), dev.offset.size());

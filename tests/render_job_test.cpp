@@ -149,12 +149,8 @@ TEST(RenderJob, ExpectedVariantIsTheVariantOfThePreparedFrame)
   EXPECT_EQ(expected_variant_defines(coloured, Binning::Auto), variant_defines(prepare_frame(coloured)));
   EXPECT_EQ(expected_variant_defines(coloured, Binning::Auto).count("BC_FEATURE_NODE_COLOR"), 1u);
   // Device binning: the render takes the longest list from the device's lists, the host's same.
-  FrameSetup host_binned = prepare_frame(coloured);
-  uint32_t longest = 0;
-  for (size_t t = 0; t + 1 < host_binned.bins.offset.size(); ++t)
-    longest = std::max(longest, host_binned.bins.offset[t + 1] - host_binned.bins.offset[t]);
   EXPECT_EQ(expected_variant_defines(coloured, Binning::Device),
-            variant_defines(prepare_frame(coloured, Binning::Device), longest));
+            variant_defines(prepare_frame(coloured, Binning::Device), longest_list(prepare_frame(coloured).bins)));
   EXPECT_EQ(expected_variant_defines(coloured, Binning::Device).count("BC_FEATURE_PIXEL_MASKS"), 0u);
 }
 
@@ -177,7 +173,7 @@ TEST(RenderJob, VariantLoadsFromTheCacheBesideTheSceneRead)
     run_render_job(warm, small_request(40, 32), nullptr);
     reference = file_bytes(dir / "warm.png");
     ASSERT_FALSE(reference.empty());
-    EXPECT_EQ(png.build_options.find("BC_FEATURE_IMAGE_ONLY") != std::string::npos, true) << png.build_options;
+    EXPECT_NE(png.build_options.find("BC_FEATURE_IMAGE_ONLY"), std::string::npos) << png.build_options;
   }
   {
     RenderSession session;

@@ -202,9 +202,7 @@ bool ClRuntime::load_cached_program(const std::string& main_file, const std::map
 {
   std::string options = last_options_;
   bool cached = last_cached_, ahead = last_ahead_;
-  size_t before = programs_.size();
   bool loaded = make_program(main_file, defines, false) != nullptr;
-  if (programs_.size() > before) ahead_.insert(main_file + "|" + last_options_);
   last_options_ = options;  // the log names the programs the renders asked for
   last_cached_ = cached;
   last_ahead_ = ahead;
@@ -286,6 +284,7 @@ cl_program ClRuntime::make_program(const std::string& main_file, const std::map<
   }
   cl_program built = prog.h;
   programs_[key] = std::move(prog);
+  if (!build_if_absent) ahead_.insert(key);  // loaded ahead of the program() call that will want it
   return built;
 }
 

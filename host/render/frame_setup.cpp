@@ -445,10 +445,14 @@ std::map<std::string, std::string> expected_variant_defines(const Scene& scene, 
 
 std::map<std::string, std::string> variant_defines(const FrameSetup& frame)
 {
+  return variant_defines(frame, longest_list(frame.bins));
+}
+
+uint32_t longest_list(const TileBins& bins)
+{
   uint32_t longest = 0;
-  for (size_t t = 0; t + 1 < frame.bins.offset.size(); ++t)
-    longest = std::max(longest, frame.bins.offset[t + 1] - frame.bins.offset[t]);
-  return variant_defines(frame, longest);
+  for (size_t t = 0; t + 1 < bins.offset.size(); ++t) longest = std::max(longest, bins.offset[t + 1] - bins.offset[t]);
+  return longest;
 }
 
 }  // namespace bc

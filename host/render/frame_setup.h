@@ -27,6 +27,9 @@ struct TileBins {
   std::vector<uint64_t> pixel_mask;
 };
 
+// The most entries any one tile's list has.
+uint32_t longest_list(const TileBins& bins);
+
 // bin_nodes builds pixel masks for tiles of up to kPixelMaskMaxTile pixels a side and lists of
 // up to kPixelMaskMaxEntries entries in all (128 MiB of masks: beyond, the lists alone).
 // Measured (README, "Pixel masks"): on the SPH frames more than half the entries a ray's

@@ -143,8 +143,7 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
     masks = host_masks.h;
     stats.binning_seconds = fs.binning_seconds;
     stats.tile_entries = fs.bins.node_index.size();
-    for (size_t t = 0; t + 1 < fs.bins.offset.size(); ++t)
-      stats.longest_list = std::max(stats.longest_list, fs.bins.offset[t + 1] - fs.bins.offset[t]);
+    stats.longest_list = longest_list(fs.bins);
   }
 
   if (!masks) masks = indices;  // unread: the variant without BC_FEATURE_PIXEL_MASKS
