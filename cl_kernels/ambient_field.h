@@ -84,7 +84,7 @@ BC_FN real ambient_node_score(BC_CONSTANT const RenderParams* p, BC_CONSTANT con
 BC_FN real ambient_node_value(BC_CONSTANT const RenderParams* p, BC_GLOBAL const NodeT* n, vec3r x)
 {
   vec3r d = x - node_centre(n);
-  return (real)n->strength_hull.x * kernel_value(p, dot(d, d) * n->strength_hull.w);
+  return (real)n->strength_hull.x * kernel_value(p, dot_xyz(d, d) * n->strength_hull.w);
 }
 
 /* Orders cell (x, y, z)'s slice: the K largest first (largest first, ties by index), then
@@ -378,7 +378,7 @@ BC_FN vec3r ambient_cell_normal(BC_CONSTANT const RenderParams* p, BC_GLOBAL con
     ambient_trilinear(cell->corner, u[0], u[1], u[2], &gu[0], &gu[1], &gu[2]);
     grad = grad + cell->inv_h * make_vec3r(gu[0], gu[1], gu[2]);
   }
-  real len = sqrt(dot(grad, grad));
+  real len = sqrt(dot_xyz(grad, grad));
   if (!(len > 0)) return -dir;
   return (-1 / len) * grad;
 }

@@ -20,6 +20,21 @@ typedef float3 vec3r;
 #define BC_KERNEL_OF(params) ((KernelFamily)BC_KERNEL)
 #define BC_MODE_OF(params) ((FieldMode)BC_MODE)
 #define BC_METHOD_OF(params) ((RootMethod)BC_METHOD)
+/* dot_xyz: dot of two float3. With BC_DOT_BY_COMPONENTS (host/render/kernel_layout.h: Intel's
+ * CPU compiler) as (x + y) + z of the three products, each product its own statement so that
+ * none is fused into the sum: the bits of PoCL's dot, without the dpps Intel's compiler makes
+ * of dot, which is microcoded on AMD's cores and held back every scan of a tile's list. */
+#ifdef BC_DOT_BY_COMPONENTS
+inline float dot_xyz(float3 a, float3 b)
+{
+  float x = a.x * b.x;
+  float y = a.y * b.y;
+  float z = a.z * b.z;
+  return (x + y) + z;
+}
+#else
+#define dot_xyz(a, b) dot((a), (b))
+#endif
 #else
 #define BC_FN inline
 #define BC_GLOBAL
@@ -33,6 +48,7 @@ typedef unsigned int uint;
 #define BC_KERNEL_OF(params) ((KernelFamily)(params)->kernel_family)
 #define BC_MODE_OF(params) ((FieldMode)(params)->field_mode)
 #define BC_METHOD_OF(params) ((RootMethod)(params)->method)
+#define dot_xyz(a, b) dot((a), (b)) /* glm::dot */
 #endif
 
 #define BC_REAL(x) ((real)(x))

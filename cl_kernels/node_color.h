@@ -13,7 +13,7 @@ BC_FN vec3r node_color_at(BC_CONSTANT const RenderParams* p, BC_GLOBAL const Nod
   for (uint i = 0; i < count; ++i) {
     uint n = list[i];
     vec3r d = x - node_centre(&nodes[n]);
-    real q = dot(d, d) * nodes[n].strength_hull.w;
+    real q = dot_xyz(d, d) * nodes[n].strength_hull.w;
     if (q >= 1) continue;
     real k = nodes[n].strength_hull.x * kernel_value(p, q);
     if (!(k > 0)) continue;

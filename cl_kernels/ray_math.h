@@ -176,9 +176,9 @@ BC_FN vec3r node_centre(BC_GLOBAL const NodeT* n)
  * origin_t; 0 when the ray misses its support. */
 BC_FN int ray_node_along(vec3r c, real r, real inv_r2, real s, vec3r dir, real origin_t, RayNode* out, real* h_out)
 {
-  real b = dot(c, dir);
+  real b = dot_xyz(c, dir);
   vec3r perp = c - b * dir; /* direct, not |c|^2 - b^2, which cancels for far nodes */
-  real h = dot(perp, perp);
+  real h = dot_xyz(perp, perp);
   if (h >= r * r) return 0;
   out->b = b - origin_t;
   out->inv_r2 = inv_r2;
@@ -626,7 +626,7 @@ BC_FN real t_resolution(real t) { return 4 * BC_REAL_EPS * fabs(t); }
  * work-group staged it (tile_stage.h), over the staged copy. */
 #define BC_TS_NAME(x) x
 #define BC_TS_NODE(rs, i) ((rs)->nodes[(rs)->list[i]])
-#define BC_TS_KEY(rs, i) (dot(node_centre(&BC_TS_NODE(rs, i)), (rs)->forward) - BC_TS_NODE(rs, i).centre_radius.w)
+#define BC_TS_KEY(rs, i) (dot_xyz(node_centre(&BC_TS_NODE(rs, i)), (rs)->forward) - BC_TS_NODE(rs, i).centre_radius.w)
 #define BC_TS_INDEX(rs, i) ((rs)->list[i])
 #include "tile_scan.inc"
 #ifdef BC_TILE_STAGING
@@ -724,7 +724,7 @@ BC_FN void accum_gradient(BC_CONSTANT const RenderParams* p, BC_GLOBAL const Nod
                           GradientAccum* a)
 {
   vec3r d = x - (node_centre(n) - o);
-  real q = dot(d, d) * n->strength_hull.w;
+  real q = dot_xyz(d, d) * n->strength_hull.w;
   if (q >= 1) return;
   real s = n->strength_hull.x;
   real k = s * kernel_value(p, q);
@@ -753,7 +753,7 @@ BC_FN vec3r field_normal(BC_CONSTANT const RenderParams* p, const RaySet* rs, re
   }
   vec3r grad = a.g1;
   if (BC_MODE_OF(p) == BC_MODE_RATIO && a.s1 > 0) grad = (1 / a.s1) * (a.g2 - (a.s2 / a.s1) * a.g1);
-  real len = sqrt(dot(grad, grad));
+  real len = sqrt(dot_xyz(grad, grad));
   if (!(len > 0)) return -rs->dir; /* a critical point: face the camera */
   return (-1 / len) * grad;
 }
@@ -766,7 +766,7 @@ BC_FN vec3r camera_ray(BC_CONSTANT const RenderParams* p, int i, int j)
   vec3r r = make_vec3r(p->right.x, p->right.y, p->right.z);
   vec3r u = make_vec3r(p->up.x, p->up.y, p->up.z);
   vec3r d = f + x * r + y * u;
-  return (1 / sqrt(dot(d, d))) * d;
+  return (1 / sqrt(dot_xyz(d, d))) * d;
 }
 
 /* |d| - 1 for a direction normalised in float, to about eps^2: squares split exactly by fma,
@@ -848,9 +848,9 @@ BC_FN RayResult trace_ray_set(BC_CONSTANT const RenderParams* p, RaySet* rs)
       w1 = -BC_REAL_MAX; /* clusters are unknown: search to the last hull exit */
       for (uint i = 0; i < list_count; ++i) {
         BC_GLOBAL const NodeT* nd = &nodes[list[i]];
-        real b = dot(node_centre(nd), dir), hull = nd->strength_hull.y;
+        real b = dot_xyz(node_centre(nd), dir), hull = nd->strength_hull.y;
         vec3r perp = node_centre(nd) - b * dir;
-        real h = dot(perp, perp);
+        real h = dot_xyz(perp, perp);
         if (h < hull * hull) w1 = fmax(w1, (b - rs->origin_t) + sqrt(hull * hull - h));
       }
       more = 0;
@@ -899,25 +899,25 @@ BC_FN real4 shade_surface(BC_CONSTANT const RenderParams* p, RayResult res, vec3
   real4 c;
   vec3r up = make_vec3r(p->up.x, p->up.y, p->up.z);
   if (res.status != BC_STATUS_NEWTON && res.status != BC_STATUS_INTERVAL) {
-    real v = BC_REAL(0.5) * (dot(dir, up) + 1);
+    real v = BC_REAL(0.5) * (dot_xyz(dir, up) + 1);
     c.x = p->background_bottom.x + v * (p->background_top.x - p->background_bottom.x);
     c.y = p->background_bottom.y + v * (p->background_top.y - p->background_bottom.y);
     c.z = p->background_bottom.z + v * (p->background_top.z - p->background_bottom.z);
     c.w = 0;
     return c;
   }
-  vec3r n = dot(res.normal, dir) > 0 ? -res.normal : res.normal;
+  vec3r n = dot_xyz(res.normal, dir) > 0 ? -res.normal : res.normal;
   vec3r col = make_vec3r(p->ambient_color.x * base.x, p->ambient_color.y * base.y, p->ambient_color.z * base.z);
   for (int l = 0; l < p->light_count; ++l) {
     vec3r L = make_vec3r(p->light_direction[l].x, p->light_direction[l].y, p->light_direction[l].z);
     vec3r lc = make_vec3r(p->light_color[l].x, p->light_color[l].y, p->light_color[l].z);
-    real ndl = dot(n, L);
+    real ndl = dot_xyz(n, L);
     if (ndl <= 0) continue;
     vec3r hv = L - dir;
-    hv = (1 / sqrt(dot(hv, hv))) * hv;
+    hv = (1 / sqrt(dot_xyz(hv, hv))) * hv;
     /* exp2(s log2 x), not pow: PoCL's pow works in extended precision and was a third of
      * a small scene's kernel; the few ulp it gives up are far below an 8-bit colour step. */
-    real nh = dot(n, hv);
+    real nh = dot_xyz(n, hv);
     real spec = nh > 0 ? (real)p->specular * exp2((real)p->shininess * log2(nh)) : 0;
     col = col + make_vec3r(lc.x * (base.x * ndl + spec), lc.y * (base.y * ndl + spec), lc.z * (base.z * ndl + spec));
   }

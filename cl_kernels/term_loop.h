@@ -8,7 +8,7 @@ BC_FN real brute_field(BC_CONSTANT const RenderParams* p, BC_GLOBAL const NodeT*
   real sum = 0;
   for (uint i = 0; i < count; ++i) {
     vec3r d = x - node_centre(&nodes[i]);
-    real q = dot(d, d) * nodes[i].strength_hull.w;
+    real q = dot_xyz(d, d) * nodes[i].strength_hull.w;
     sum += nodes[i].strength_hull.x * kernel_value(p, q);
   }
   return sum;

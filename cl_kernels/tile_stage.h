@@ -32,7 +32,7 @@ inline int stage_tile(__global const Node* nodes, __global const uint* list, uin
       Node n = nodes[index];
       stage_nodes[k] = n;
       stage_index[k] = index;
-      stage_key[k] = dot(n.centre_radius.xyz, forward) - n.centre_radius.w;
+      stage_key[k] = dot_xyz(n.centre_radius.xyz, forward) - n.centre_radius.w;
     }
   }
   barrier(CLK_LOCAL_MEM_FENCE);

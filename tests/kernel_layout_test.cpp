@@ -5,6 +5,7 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <map>
 #include <random>
 
@@ -52,6 +53,8 @@ TEST(KernelLayout, ChosenFromPlatformAndTypeTheSameEveryTime)
   EXPECT_EQ(intel.work_item_lanes, 8);
   EXPECT_EQ(intel.intel_vec_len_hint, 1);
   EXPECT_NE(intel.reason.find("Intel CPU"), std::string::npos) << intel.reason;
+  EXPECT_TRUE(intel.dot_by_components);
+  EXPECT_FALSE(pocl.dot_by_components);
   KernelLayout gpu = kernel_layout_for("NVIDIA CUDA", "GPU");
   EXPECT_EQ(gpu.work_item_lanes, 1);
   EXPECT_EQ(gpu.intel_vec_len_hint, 0);
@@ -70,10 +73,13 @@ TEST(KernelLayout, ChosenFromPlatformAndTypeTheSameEveryTime)
   add_layout_defines(intel, defines);
   EXPECT_EQ(defines["BC_WORK_ITEM_LANES"], "8");
   EXPECT_EQ(defines["BC_INTEL_VEC_LEN_HINT"], "1");
+  EXPECT_EQ(defines["BC_DOT_BY_COMPONENTS"], "1");
   defines.clear();
   add_layout_defines(pocl, defines);
   EXPECT_EQ(defines.count("BC_INTEL_VEC_LEN_HINT"), 0u);
-  EXPECT_NE(layout_summary(intel).find("8 work-item lanes, intel_vec_len_hint(1)"), std::string::npos)
+  EXPECT_EQ(defines.count("BC_DOT_BY_COMPONENTS"), 0u);
+  EXPECT_NE(layout_summary(intel).find("8 work-item lanes, intel_vec_len_hint(1), dots by components"),
+            std::string::npos)
       << layout_summary(intel);
   EXPECT_EQ(kernel_layout(runtime().device_info()).work_item_lanes, 8);
 }
@@ -113,6 +119,16 @@ TEST(KernelLayout, EnvironmentOverridesAndBadValuesAreNamed)
   }
   for (const char* bad : {"3", "2", "32", "one"}) {
     EnvOverride hint("BLOBCAST_INTEL_VEC_LEN_HINT", bad);
+    EXPECT_THROW(kernel_layout(runtime().device_info()), Error) << bad;
+  }
+  {
+    EnvOverride dots("BLOBCAST_DOT_BY_COMPONENTS", "1");
+    KernelLayout k = kernel_layout(runtime().device_info());
+    EXPECT_TRUE(k.dot_by_components);
+    EXPECT_NE(k.reason.find("BLOBCAST_DOT_BY_COMPONENTS"), std::string::npos) << k.reason;
+  }
+  for (const char* bad : {"2", "yes", "-1"}) {
+    EnvOverride dots("BLOBCAST_DOT_BY_COMPONENTS", bad);
     EXPECT_THROW(kernel_layout(runtime().device_info()), Error) << bad;
   }
   for (const char* bad : {"3", "0", "32", "eight", "8x"}) {
@@ -184,6 +200,39 @@ INSTANTIATE_TEST_SUITE_P(ForcedOnPoCL, EveryLayout,
                            return std::string("lanes") + std::get<0>(info.param) + "_hint" + std::get<1>(info.param) +
                                   "_" + mode_name(std::get<2>(info.param));
                          });
+
+// BC_DOT_BY_COMPONENTS, forced on PoCL: the dots written out as products and sums give the
+// bits of PoCL's dot, so every pixel (colour, depth, normal, counts) is the one without it,
+// in both modes and through the normals, the shading and the tile scans.
+class DotsByComponents : public ::testing::TestWithParam<int> {};
+
+TEST_P(DotsByComponents, RenderPoCLsDotBitForBit)
+{
+  Scene scene = crowded_scene(BC_KERNEL_CUBIC, GetParam());
+  FrameSetup frame = prepare_frame(scene);
+  RenderedImage with_dot, by_components;
+  std::string options;
+  {
+    EnvOverride dots("BLOBCAST_DOT_BY_COMPONENTS", "0");
+    with_dot = DeviceRenderer(runtime()).render(frame);
+  }
+  {
+    EnvOverride dots("BLOBCAST_DOT_BY_COMPONENTS", "1");
+    DeviceRenderer renderer(runtime());
+    by_components = renderer.render(frame);
+    options = renderer.build_options();
+  }
+  EXPECT_NE(options.find("-DBC_DOT_BY_COMPONENTS=1"), std::string::npos) << options;
+  ASSERT_GT(with_dot.stats.hits, with_dot.pixels.size() / 10) << "the scene must cover the screen";
+  ASSERT_EQ(with_dot.pixels.size(), by_components.pixels.size());
+  size_t differ = 0;
+  for (size_t k = 0; k < with_dot.pixels.size(); ++k)
+    differ += std::memcmp(&with_dot.pixels[k], &by_components.pixels[k], sizeof(PixelResult)) != 0;
+  EXPECT_EQ(differ, 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(ForcedOnPoCL, DotsByComponents, ::testing::Values(BC_MODE_SUM, BC_MODE_RATIO),
+                         [](const ::testing::TestParamInfo<int>& info) { return std::string(mode_name(info.param)); });
 
 // The staged tile lists (cl_kernels/tile_stage.h), forced on PoCL: the crowded scene at an
 // image size that is no multiple of the tile, so that edge tiles have work-items past the

@@ -11,7 +11,8 @@
 // $BLOBCAST_INTEL_VEC_LEN_HINT (0: none, or 1, 4, 8, 16) override it. The render kernel's tile
 // staging likewise, from the measured table, and $BLOBCAST_TILE_STAGING (0: none, or a
 // capacity 16, 64, 256, 1024) overrides it; a capacity is cut to what the device's local
-// memory holds.
+// memory holds. Intel's CPU compiler also gets its dots by components ($BLOBCAST_DOT_BY_COMPONENTS,
+// 0 or 1, overrides it).
 #include <map>
 #include <string>
 
@@ -25,6 +26,9 @@ struct KernelLayout {
   // Nodes of a tile list the render's work-group stages in local memory (BC_TILE_STAGE_CAPACITY,
   // cl_kernels/tile_stage.h); 0: none, the rays read the list in global memory.
   int tile_stage_capacity = 0;
+  // BC_DOT_BY_COMPONENTS (cl_kernels/device_compat.h): the kernels' 3-vector dots written as
+  // products and sums, the bits of PoCL's dot; Intel's CPU compiler makes a dpps of dot.
+  bool dot_by_components = false;
   std::string reason;          // why, for the log: "PoCL CPU: vectorises loops inside a work-item", ...
 };
 
