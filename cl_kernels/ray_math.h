@@ -242,6 +242,14 @@ BC_FN void accum_point(BC_CONSTANT const RenderParams* p, FieldAccum* a, RayNode
 #else
 #define BC_RAY_KERNEL_ATTRIBUTES
 #endif
+/* With BC_GATHER_OUT_OF_LINE (host/render/kernel_layout.h: Intel's CPU compiler) ray_gather
+ * stays a function of its own: inlined into the kernel, its scan shared the registers with the
+ * whole trace and spilled in every iteration. PoCL's compiler keeps it out of line itself. */
+#if defined(__OPENCL_VERSION__) && defined(BC_GATHER_OUT_OF_LINE)
+#define BC_GATHER_FN __attribute__((noinline))
+#else
+#define BC_GATHER_FN BC_FN
+#endif
 BC_FN void accum_cache(BC_CONSTANT const RenderParams* p, const RaySet* rs, real t, FieldAccum* a)
 {
   lanes_t s1 = 0, d1 = 0, s2 = 0, d2 = 0;

@@ -23,8 +23,8 @@
  * *overflow_begin is the earliest support entry among those: the cache holds every node that
  * meets [w0, *overflow_begin]. *hull_begin and *hull_end span the hulls of the cached nodes
  * and of those alive at w0 (the only ones left out that reach the window: a full cache). */
-BC_FN int BC_TS_NAME(ray_gather)(RaySet* rs, int window, real w0, real w1, real* hull_begin, real* hull_end,
-                                 real* overflow_begin)
+BC_GATHER_FN int BC_TS_NAME(ray_gather)(RaySet* rs, int window, real w0, real w1, real* hull_begin,
+                                        real* hull_end, real* overflow_begin)
 {
   int n = 0, stored = 0;
   real hb = BC_REAL_MAX, he = -BC_REAL_MAX, ob = BC_REAL_MAX;

@@ -55,6 +55,8 @@ TEST(KernelLayout, ChosenFromPlatformAndTypeTheSameEveryTime)
   EXPECT_NE(intel.reason.find("Intel CPU"), std::string::npos) << intel.reason;
   EXPECT_TRUE(intel.dot_by_components);
   EXPECT_FALSE(pocl.dot_by_components);
+  EXPECT_TRUE(intel.gather_out_of_line);
+  EXPECT_FALSE(pocl.gather_out_of_line);
   KernelLayout gpu = kernel_layout_for("NVIDIA CUDA", "GPU");
   EXPECT_EQ(gpu.work_item_lanes, 1);
   EXPECT_EQ(gpu.intel_vec_len_hint, 0);
@@ -74,11 +76,13 @@ TEST(KernelLayout, ChosenFromPlatformAndTypeTheSameEveryTime)
   EXPECT_EQ(defines["BC_WORK_ITEM_LANES"], "8");
   EXPECT_EQ(defines["BC_INTEL_VEC_LEN_HINT"], "1");
   EXPECT_EQ(defines["BC_DOT_BY_COMPONENTS"], "1");
+  EXPECT_EQ(defines["BC_GATHER_OUT_OF_LINE"], "1");
   defines.clear();
   add_layout_defines(pocl, defines);
   EXPECT_EQ(defines.count("BC_INTEL_VEC_LEN_HINT"), 0u);
   EXPECT_EQ(defines.count("BC_DOT_BY_COMPONENTS"), 0u);
-  EXPECT_NE(layout_summary(intel).find("8 work-item lanes, intel_vec_len_hint(1), dots by components"),
+  EXPECT_EQ(defines.count("BC_GATHER_OUT_OF_LINE"), 0u);
+  EXPECT_NE(layout_summary(intel).find("8 work-item lanes, intel_vec_len_hint(1), dots by components, gather out of line"),
             std::string::npos)
       << layout_summary(intel);
   EXPECT_EQ(kernel_layout(runtime().device_info()).work_item_lanes, 8);
@@ -127,10 +131,22 @@ TEST(KernelLayout, EnvironmentOverridesAndBadValuesAreNamed)
     EXPECT_TRUE(k.dot_by_components);
     EXPECT_NE(k.reason.find("BLOBCAST_DOT_BY_COMPONENTS"), std::string::npos) << k.reason;
   }
-  for (const char* bad : {"2", "yes", "-1"}) {
-    EnvOverride dots("BLOBCAST_DOT_BY_COMPONENTS", bad);
-    EXPECT_THROW(kernel_layout(runtime().device_info()), Error) << bad;
+  {
+    EnvOverride gather("BLOBCAST_GATHER_OUT_OF_LINE", "1");
+    KernelLayout k = kernel_layout(runtime().device_info());
+    EXPECT_TRUE(k.gather_out_of_line);
+    EXPECT_NE(k.reason.find("BLOBCAST_GATHER_OUT_OF_LINE"), std::string::npos) << k.reason;
   }
+  for (const char* variable : {"BLOBCAST_DOT_BY_COMPONENTS", "BLOBCAST_GATHER_OUT_OF_LINE"})
+    for (const char* bad : {"2", "yes", "-1"}) {
+      EnvOverride choice(variable, bad);
+      try {
+        kernel_layout(runtime().device_info());
+        ADD_FAILURE() << "accepted $" << variable << "=" << bad;
+      } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find(variable), std::string::npos) << e.what();
+      }
+    }
   for (const char* bad : {"3", "0", "32", "eight", "8x"}) {
     LanesOverride force(bad);
     try {
@@ -201,38 +217,51 @@ INSTANTIATE_TEST_SUITE_P(ForcedOnPoCL, EveryLayout,
                                   "_" + mode_name(std::get<2>(info.param));
                          });
 
-// BC_DOT_BY_COMPONENTS, forced on PoCL: the dots written out as products and sums give the
-// bits of PoCL's dot, so every pixel (colour, depth, normal, counts) is the one without it,
-// in both modes and through the normals, the shading and the tile scans.
-class DotsByComponents : public ::testing::TestWithParam<int> {};
+// The code generation choices made for Intel's CPU compiler, forced on PoCL: the dots written
+// out as products and sums (BC_DOT_BY_COMPONENTS) give the bits of PoCL's dot, and the gather
+// out of line (BC_GATHER_OUT_OF_LINE) changes no arithmetic, so every pixel (colour, depth,
+// normal, counts) is the one without them, in both modes, through the tile scans, the
+// normals and the shading.
+class IntelCodeChoices : public ::testing::TestWithParam<std::tuple<const char*, int>> {};
 
-TEST_P(DotsByComponents, RenderPoCLsDotBitForBit)
+TEST_P(IntelCodeChoices, RenderPoCLsPixelsBitForBit)
 {
-  Scene scene = crowded_scene(BC_KERNEL_CUBIC, GetParam());
+  auto [variable, mode] = GetParam();
+  const std::string define = std::string(variable) == "BLOBCAST_DOT_BY_COMPONENTS" ? "BC_DOT_BY_COMPONENTS" : "BC_GATHER_OUT_OF_LINE";
+  Scene scene = crowded_scene(BC_KERNEL_CUBIC, mode);
   FrameSetup frame = prepare_frame(scene);
-  RenderedImage with_dot, by_components;
-  std::string options;
+  RenderedImage without, with;
+  std::string options_without, options_with;
   {
-    EnvOverride dots("BLOBCAST_DOT_BY_COMPONENTS", "0");
-    with_dot = DeviceRenderer(runtime()).render(frame);
-  }
-  {
-    EnvOverride dots("BLOBCAST_DOT_BY_COMPONENTS", "1");
+    EnvOverride off(variable, "0");
     DeviceRenderer renderer(runtime());
-    by_components = renderer.render(frame);
-    options = renderer.build_options();
+    without = renderer.render(frame);
+    options_without = renderer.build_options();
   }
-  EXPECT_NE(options.find("-DBC_DOT_BY_COMPONENTS=1"), std::string::npos) << options;
-  ASSERT_GT(with_dot.stats.hits, with_dot.pixels.size() / 10) << "the scene must cover the screen";
-  ASSERT_EQ(with_dot.pixels.size(), by_components.pixels.size());
+  {
+    EnvOverride on(variable, "1");
+    DeviceRenderer renderer(runtime());
+    with = renderer.render(frame);
+    options_with = renderer.build_options();
+  }
+  EXPECT_EQ(options_without.find(define), std::string::npos) << options_without;
+  EXPECT_NE(options_with.find("-D" + define + "=1"), std::string::npos) << options_with;
+  ASSERT_GT(without.stats.hits, without.pixels.size() / 10) << "the scene must cover the screen";
+  ASSERT_EQ(without.pixels.size(), with.pixels.size());
   size_t differ = 0;
-  for (size_t k = 0; k < with_dot.pixels.size(); ++k)
-    differ += std::memcmp(&with_dot.pixels[k], &by_components.pixels[k], sizeof(PixelResult)) != 0;
+  for (size_t k = 0; k < without.pixels.size(); ++k)
+    differ += std::memcmp(&without.pixels[k], &with.pixels[k], sizeof(PixelResult)) != 0;
   EXPECT_EQ(differ, 0u);
 }
 
-INSTANTIATE_TEST_SUITE_P(ForcedOnPoCL, DotsByComponents, ::testing::Values(BC_MODE_SUM, BC_MODE_RATIO),
-                         [](const ::testing::TestParamInfo<int>& info) { return std::string(mode_name(info.param)); });
+INSTANTIATE_TEST_SUITE_P(ForcedOnPoCL, IntelCodeChoices,
+                         ::testing::Combine(::testing::Values("BLOBCAST_DOT_BY_COMPONENTS", "BLOBCAST_GATHER_OUT_OF_LINE"),
+                                            ::testing::Values(BC_MODE_SUM, BC_MODE_RATIO)),
+                         [](const ::testing::TestParamInfo<std::tuple<const char*, int>>& info) {
+                           std::string v = std::get<0>(info.param);
+                           return (v == "BLOBCAST_DOT_BY_COMPONENTS" ? std::string("dots_") : std::string("gather_")) +
+                                  mode_name(std::get<1>(info.param));
+                         });
 
 // The staged tile lists (cl_kernels/tile_stage.h), forced on PoCL: the crowded scene at an
 // image size that is no multiple of the tile, so that edge tiles have work-items past the

@@ -42,10 +42,13 @@ KernelLayout kernel_layout_for(const std::string& platform, const std::string& t
     // Its dot is a dpps, microcoded on AMD's cores: by components the tile scans ran 6-8%
     // faster on an EPYC (README, 2026-12-23 night), the same pixels. PoCL's code for dot is
     // the products and sums already, and its schedule for the written-out ones measured 1%
-    // slower, so it keeps dot.
+    // slower, so it keeps dot. It also inlines the gather into the kernel, whose registers
+    // its scan then lacks: out of line, 2-6% faster on the same scenes.
     k.intel_vec_len_hint = 1;
     k.dot_by_components = true;
-    k.reason = "Intel CPU: intel_vec_len_hint(1), loops inside a work-item vectorised, dots by components (measured table)";
+    k.gather_out_of_line = true;
+    k.reason = "Intel CPU: intel_vec_len_hint(1), loops inside a work-item vectorised, dots by components, "
+               "gather out of line (measured table)";
   } else {
     k.work_item_lanes = 1;
     k.reason = platform + " " + type + ": vectorises across work-items";
@@ -60,14 +63,17 @@ KernelLayout kernel_layout(const DeviceInfo& device)
   int hint = override_from("BLOBCAST_INTEL_VEC_LEN_HINT", {0, 1, 4, 8, 16}, "0: no intel_vec_len_hint attribute");
   int stage = override_from("BLOBCAST_TILE_STAGING", {0, 16, 64, 256, 1024}, "0: none, else nodes staged per tile");
   int dots = override_from("BLOBCAST_DOT_BY_COMPONENTS", {0, 1}, "1: dots as products and sums, 0: OpenCL's dot");
+  int gather = override_from("BLOBCAST_GATHER_OUT_OF_LINE", {0, 1}, "1: the gather a function of its own, 0: inlined");
   if (lanes >= 0) k.work_item_lanes = lanes;
   if (hint >= 0) k.intel_vec_len_hint = hint;
   if (stage >= 0) k.tile_stage_capacity = stage;
   if (dots >= 0) k.dot_by_components = dots == 1;
+  if (gather >= 0) k.gather_out_of_line = gather == 1;
   if (lanes >= 0 || hint >= 0)
     k.reason = "forced by $BLOBCAST_WORK_ITEM_LANES / $BLOBCAST_INTEL_VEC_LEN_HINT";
   if (stage >= 0) k.reason += "; staging forced by $BLOBCAST_TILE_STAGING";
   if (dots >= 0) k.reason += "; dots forced by $BLOBCAST_DOT_BY_COMPONENTS";
+  if (gather >= 0) k.reason += "; gather forced by $BLOBCAST_GATHER_OUT_OF_LINE";
   // The stage takes at most half the device's local memory (the rest is the compiler's), in
   // powers of two: a GPU's 48 KiB holds 512 nodes.
   cl_ulong local_bytes = 0;
@@ -84,6 +90,7 @@ void add_layout_defines(const KernelLayout& layout, std::map<std::string, std::s
   defines["BC_WORK_ITEM_LANES"] = std::to_string(layout.work_item_lanes);
   if (layout.intel_vec_len_hint > 0) defines["BC_INTEL_VEC_LEN_HINT"] = std::to_string(layout.intel_vec_len_hint);
   if (layout.dot_by_components) defines["BC_DOT_BY_COMPONENTS"] = "1";
+  if (layout.gather_out_of_line) defines["BC_GATHER_OUT_OF_LINE"] = "1";
 }
 
 void add_tile_staging_define(const KernelLayout& layout, std::map<std::string, std::string>& defines)
@@ -96,6 +103,7 @@ std::string layout_summary(const KernelLayout& layout)
   return std::to_string(layout.work_item_lanes) + (layout.work_item_lanes == 1 ? " work-item lane" : " work-item lanes") +
          (layout.intel_vec_len_hint ? ", intel_vec_len_hint(" + std::to_string(layout.intel_vec_len_hint) + ")" : "") +
          (layout.dot_by_components ? ", dots by components" : "") +
+         (layout.gather_out_of_line ? ", gather out of line" : "") +
          (layout.tile_stage_capacity ? ", tile lists of up to " + std::to_string(layout.tile_stage_capacity) +
                                            " nodes staged in local memory"
                                      : "") +

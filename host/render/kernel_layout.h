@@ -11,8 +11,8 @@
 // $BLOBCAST_INTEL_VEC_LEN_HINT (0: none, or 1, 4, 8, 16) override it. The render kernel's tile
 // staging likewise, from the measured table, and $BLOBCAST_TILE_STAGING (0: none, or a
 // capacity 16, 64, 256, 1024) overrides it; a capacity is cut to what the device's local
-// memory holds. Intel's CPU compiler also gets its dots by components ($BLOBCAST_DOT_BY_COMPONENTS,
-// 0 or 1, overrides it).
+// memory holds. Intel's CPU compiler also gets its dots by components and the gather out of
+// line ($BLOBCAST_DOT_BY_COMPONENTS and $BLOBCAST_GATHER_OUT_OF_LINE, 0 or 1, override them).
 #include <map>
 #include <string>
 
@@ -29,6 +29,9 @@ struct KernelLayout {
   // BC_DOT_BY_COMPONENTS (cl_kernels/device_compat.h): the kernels' 3-vector dots written as
   // products and sums, the bits of PoCL's dot; Intel's CPU compiler makes a dpps of dot.
   bool dot_by_components = false;
+  // BC_GATHER_OUT_OF_LINE (cl_kernels/ray_math.h): the tile scan's gather kept out of the
+  // kernel's body, with registers of its own; Intel's CPU compiler inlines it.
+  bool gather_out_of_line = false;
   std::string reason;          // why, for the log: "PoCL CPU: vectorises loops inside a work-item", ...
 };
 
