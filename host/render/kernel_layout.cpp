@@ -39,11 +39,11 @@ KernelLayout kernel_layout_for(const std::string& platform, const std::string& t
   if (platform.find("Portable Computing Language") != std::string::npos && type == "CPU") {
     k.reason = "PoCL CPU: vectorises loops inside a work-item";
   } else if (intel_cpu) {
-    // Its dot is a dpps, microcoded on AMD's cores: by components the tile scans ran 6-8%
+    // Its dot is a dpps, microcoded on AMD's cores: by components its renders ran 4-8%
     // faster on an EPYC (README, 2026-12-23 night), the same pixels. PoCL's code for dot is
     // the products and sums already, and its schedule for the written-out ones measured 1%
     // slower, so it keeps dot. It also inlines the gather into the kernel, whose registers
-    // its scan then lacks: out of line, 2-6% faster on the same scenes.
+    // its scan then lacks: out of line, 1-6% faster on the same scenes.
     k.intel_vec_len_hint = 1;
     k.dot_by_components = true;
     k.gather_out_of_line = true;
