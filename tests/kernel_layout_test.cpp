@@ -82,8 +82,9 @@ TEST(KernelLayout, ChosenFromPlatformAndTypeTheSameEveryTime)
   EXPECT_EQ(defines.count("BC_INTEL_VEC_LEN_HINT"), 0u);
   EXPECT_EQ(defines.count("BC_DOT_BY_COMPONENTS"), 0u);
   EXPECT_EQ(defines.count("BC_GATHER_OUT_OF_LINE"), 0u);
-  EXPECT_NE(layout_summary(intel).find("8 work-item lanes, intel_vec_len_hint(1), dots by components, gather out of line"),
-            std::string::npos)
+  EXPECT_NE(
+      layout_summary(intel).find("8 work-item lanes, intel_vec_len_hint(1), dots by components, gather out of line"),
+      std::string::npos)
       << layout_summary(intel);
   EXPECT_EQ(kernel_layout(runtime().device_info()).work_item_lanes, 8);
 }
@@ -227,7 +228,8 @@ class IntelCodeChoices : public ::testing::TestWithParam<std::tuple<const char*,
 TEST_P(IntelCodeChoices, RenderPoCLsPixelsBitForBit)
 {
   auto [variable, mode] = GetParam();
-  const std::string define = std::string(variable) == "BLOBCAST_DOT_BY_COMPONENTS" ? "BC_DOT_BY_COMPONENTS" : "BC_GATHER_OUT_OF_LINE";
+  const std::string define =
+      std::string(variable) == "BLOBCAST_DOT_BY_COMPONENTS" ? "BC_DOT_BY_COMPONENTS" : "BC_GATHER_OUT_OF_LINE";
   Scene scene = crowded_scene(BC_KERNEL_CUBIC, mode);
   FrameSetup frame = prepare_frame(scene);
   RenderedImage without, with;
@@ -255,7 +257,8 @@ TEST_P(IntelCodeChoices, RenderPoCLsPixelsBitForBit)
 }
 
 INSTANTIATE_TEST_SUITE_P(ForcedOnPoCL, IntelCodeChoices,
-                         ::testing::Combine(::testing::Values("BLOBCAST_DOT_BY_COMPONENTS", "BLOBCAST_GATHER_OUT_OF_LINE"),
+                         ::testing::Combine(::testing::Values("BLOBCAST_DOT_BY_COMPONENTS",
+                                                              "BLOBCAST_GATHER_OUT_OF_LINE"),
                                             ::testing::Values(BC_MODE_SUM, BC_MODE_RATIO)),
                          [](const ::testing::TestParamInfo<std::tuple<const char*, int>>& info) {
                            std::string v = std::get<0>(info.param);
