@@ -223,25 +223,30 @@ INSTANTIATE_TEST_SUITE_P(ForcedOnPoCL, EveryLayout,
 // out of line (BC_GATHER_OUT_OF_LINE) changes no arithmetic, so every pixel (colour, depth,
 // normal, counts) is the one without them, in both modes, through the tile scans, the
 // normals and the shading.
-class IntelCodeChoices : public ::testing::TestWithParam<std::tuple<const char*, int>> {};
+struct IntelCodeChoice {
+  const char* variable;  // the override
+  const char* define;    // what it adds to the kernel variant
+  const char* name;      // the test's name
+};
+
+class IntelCodeChoices : public ::testing::TestWithParam<std::tuple<IntelCodeChoice, int>> {};
 
 TEST_P(IntelCodeChoices, RenderPoCLsPixelsBitForBit)
 {
-  auto [variable, mode] = GetParam();
-  const std::string define =
-      std::string(variable) == "BLOBCAST_DOT_BY_COMPONENTS" ? "BC_DOT_BY_COMPONENTS" : "BC_GATHER_OUT_OF_LINE";
+  auto [choice, mode] = GetParam();
+  const std::string define = choice.define;
   Scene scene = crowded_scene(BC_KERNEL_CUBIC, mode);
   FrameSetup frame = prepare_frame(scene);
   RenderedImage without, with;
   std::string options_without, options_with;
   {
-    EnvOverride off(variable, "0");
+    EnvOverride off(choice.variable, "0");
     DeviceRenderer renderer(runtime());
     without = renderer.render(frame);
     options_without = renderer.build_options();
   }
   {
-    EnvOverride on(variable, "1");
+    EnvOverride on(choice.variable, "1");
     DeviceRenderer renderer(runtime());
     with = renderer.render(frame);
     options_with = renderer.build_options();
@@ -256,15 +261,15 @@ TEST_P(IntelCodeChoices, RenderPoCLsPixelsBitForBit)
   EXPECT_EQ(differ, 0u);
 }
 
-INSTANTIATE_TEST_SUITE_P(ForcedOnPoCL, IntelCodeChoices,
-                         ::testing::Combine(::testing::Values("BLOBCAST_DOT_BY_COMPONENTS",
-                                                              "BLOBCAST_GATHER_OUT_OF_LINE"),
-                                            ::testing::Values(BC_MODE_SUM, BC_MODE_RATIO)),
-                         [](const ::testing::TestParamInfo<std::tuple<const char*, int>>& info) {
-                           std::string v = std::get<0>(info.param);
-                           return (v == "BLOBCAST_DOT_BY_COMPONENTS" ? std::string("dots_") : std::string("gather_")) +
-                                  mode_name(std::get<1>(info.param));
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    ForcedOnPoCL, IntelCodeChoices,
+    ::testing::Combine(
+        ::testing::Values(IntelCodeChoice{"BLOBCAST_DOT_BY_COMPONENTS", "BC_DOT_BY_COMPONENTS", "dots"},
+                          IntelCodeChoice{"BLOBCAST_GATHER_OUT_OF_LINE", "BC_GATHER_OUT_OF_LINE", "gather"}),
+        ::testing::Values(BC_MODE_SUM, BC_MODE_RATIO)),
+    [](const ::testing::TestParamInfo<std::tuple<IntelCodeChoice, int>>& info) {
+      return std::string(std::get<0>(info.param).name) + "_" + mode_name(std::get<1>(info.param));
+    });
 
 // The staged tile lists (cl_kernels/tile_stage.h), forced on PoCL: the crowded scene at an
 // image size that is no multiple of the tile, so that edge tiles have work-items past the
