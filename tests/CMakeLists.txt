@@ -29,7 +29,8 @@ add_executable(blobcast_tests
   read_file_test.cpp
   parallel_rows_test.cpp
   kernel_layout_test.cpp
-  pixel_mask_test.cpp)
+  pixel_mask_test.cpp
+  wrapping_buffer_test.cpp)
 target_link_libraries(blobcast_tests PRIVATE blobcast_bench blobcast_test_main)
 target_compile_definitions(blobcast_tests PRIVATE
   BLOBCAST_BINARY="$<TARGET_FILE:blobcast>"

@@ -3,6 +3,7 @@
 #include <CL/cl_gl.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <sstream>
@@ -83,8 +84,10 @@ void cl_check(cl_int code, const char* call)
   if (code != CL_SUCCESS) fail("OpenCL: ", call, " failed with ", cl_error_name(code), " (", code, ")");
 }
 
-void make_buffer(ClRuntime& rt, ClBuffer& buf, size_t bytes, const void* data, const char* what, const char* setting,
-                 size_t& total, bool read_write)
+namespace {
+
+void create_buffer(ClRuntime& rt, ClBuffer& buf, size_t bytes, const void* data, const char* what, const char* setting,
+                   size_t& total, bool read_write, bool wrap)
 {
   cl_ulong max_alloc = 0, global = 0;
   cl_check(clGetDeviceInfo(rt.device(), CL_DEVICE_MAX_MEM_ALLOC_SIZE, sizeof max_alloc, &max_alloc, nullptr),
@@ -125,7 +128,7 @@ void make_buffer(ClRuntime& rt, ClBuffer& buf, size_t bytes, const void* data, c
          "CL_DEVICE_GLOBAL_MEM_SIZE of ", global, " bytes (", device, "); ", setting);
   cl_int err = CL_SUCCESS;
   cl_mem_flags flags = read_write ? CL_MEM_READ_WRITE : data ? CL_MEM_READ_ONLY : CL_MEM_WRITE_ONLY;
-  if (data) flags |= CL_MEM_COPY_HOST_PTR;
+  if (data) flags |= wrap && data != dummy ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR;
   if (inject_alloc) {  // a real failing call: more than the device allows in one buffer
     buf.h = clCreateBuffer(rt.context(), CL_MEM_READ_WRITE, max_alloc + 1, nullptr, &err);
     if (err == CL_SUCCESS) err = CL_MEM_OBJECT_ALLOCATION_FAILURE;  // a driver that does not check
@@ -136,6 +139,24 @@ void make_buffer(ClRuntime& rt, ClBuffer& buf, size_t bytes, const void* data, c
   buf.h = clCreateBuffer(rt.context(), flags, bytes, const_cast<void*>(data), &err);
   if (err != CL_SUCCESS)
     fail("OpenCL: clCreateBuffer for ", what, " (", bytes, " bytes) failed with ", cl_error_name(err), " (", err, ")");
+}
+
+}  // namespace
+
+void make_buffer(ClRuntime& rt, ClBuffer& buf, size_t bytes, const void* data, const char* what, const char* setting,
+                 size_t& total, bool read_write)
+{
+  create_buffer(rt, buf, bytes, data, what, setting, total, read_write, false);
+}
+
+bool make_wrapping_buffer(ClRuntime& rt, ClBuffer& buf, size_t bytes, const void* data, const char* what,
+                          const char* setting, size_t& total)
+{
+  const size_t align_bytes = rt.base_address_alignment();
+  const bool wrap = rt.device_info().type == "CPU" && data && bytes > 0 && align_bytes > 0 &&
+                    reinterpret_cast<uintptr_t>(data) % align_bytes == 0;
+  create_buffer(rt, buf, bytes, data, what, setting, total, false, wrap);
+  return wrap;
 }
 
 ClKernel make_kernel(cl_program program, const char* name)

@@ -67,6 +67,15 @@ using ClBuffer = ClHandle<cl_mem, clRetainMemObject, clReleaseMemObject>;  // im
 void make_buffer(ClRuntime& rt, ClBuffer& buf, size_t bytes, const void* data, const char* what, const char* setting,
                  size_t& total, bool read_write = false);
 
+// A read-only buffer of `data` as make_buffer makes it, except that on a device sharing the
+// host's memory (a CPU) it wraps `data` in place (CL_MEM_USE_HOST_PTR) where `data` is aligned
+// as the device needs (CL_DEVICE_MEM_BASE_ADDR_ALIGN; core/page_aligned.h): no copy, which for
+// a frame's tile lists was 15-18 ms of a 10^5-node render on PoCL and Intel's runtime alike.
+// `data` must outlive the buffer and stay unchanged while commands that read it may run.
+// Returns true where it wrapped.
+bool make_wrapping_buffer(ClRuntime& rt, ClBuffer& buf, size_t bytes, const void* data, const char* what,
+                          const char* setting, size_t& total);
+
 ClKernel make_kernel(cl_program program, const char* name);
 
 // The OpenCL image that shares a GL texture's storage (cl_khr_gl_sharing; the context must

@@ -193,6 +193,14 @@ size_t ClRuntime::max_work_group_size() const
   return n;
 }
 
+size_t ClRuntime::base_address_alignment() const
+{
+  cl_uint bits = 0;
+  if (clGetDeviceInfo(device_.device_id, CL_DEVICE_MEM_BASE_ADDR_ALIGN, sizeof(bits), &bits, nullptr) != CL_SUCCESS)
+    return 0;
+  return bits / 8;
+}
+
 cl_program ClRuntime::program(const std::string& main_file, const std::map<std::string, std::string>& defines)
 {
   return make_program(main_file, defines, true);

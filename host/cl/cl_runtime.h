@@ -49,6 +49,8 @@ class ClRuntime {
   const DeviceInfo& device_info() const { return device_; }
   std::string description() const;
   size_t max_work_group_size() const;
+  // CL_DEVICE_MEM_BASE_ADDR_ALIGN in bytes (0 where the query fails).
+  size_t base_address_alignment() const;
 
   // Builds (or returns from the in-process or on-disk cache) the program whose main file is
   // `main_file` (one of the embedded kernel sources) with -D for each define.

@@ -11,20 +11,22 @@
 #define CL_TARGET_OPENCL_VERSION 120
 #include <CL/cl.h>
 
+#include "core/page_aligned.h"
 #include "core/ray_math_cpu.h"
 #include "scene/scene.h"
 
 namespace bc {
 
 // Compressed per-tile node lists: tile t holds node_index[offset[t] .. offset[t+1]).
+// Page-aligned, as the frame's nodes: the renderer's buffers wrap them in place on CPU devices.
 struct TileBins {
   int tiles_x = 0, tiles_y = 0;
-  std::vector<uint32_t> offset;
-  std::vector<uint32_t> node_index;
+  PageAlignedVector<uint32_t> offset;
+  PageAlignedVector<uint32_t> node_index;
   // Per entry, the pixels of its tile whose rays may meet the node's support: bit
   // (j % tile) * tile + (i % tile). Built for tiles of up to 8 (64 bits), where the kernel
   // skips an entry by its bit before it loads the node (BC_FEATURE_PIXEL_MASKS); else empty.
-  std::vector<uint64_t> pixel_mask;
+  PageAlignedVector<uint64_t> pixel_mask;
 };
 
 // The most entries any one tile's list has.
@@ -65,9 +67,9 @@ struct DeviceNodes {
 
 struct FrameSetup {
   RenderParams params{};
-  std::vector<Node> nodes;             // centres relative to the camera, float
+  PageAlignedVector<Node> nodes;       // centres relative to the camera, float
   std::vector<cpu64::NodeT> nodes64;   // the same in double
-  std::vector<float4> node_colors;     // empty, or one linear RGB colour per node (material.color_by)
+  PageAlignedVector<float4> node_colors;  // empty, or one linear RGB colour per node (material.color_by)
   TileBins bins;                       // filled when binning == Host
   Binning binning = Binning::Host;
   std::optional<DeviceNodes> device_nodes;  // then nodes, nodes64 and bins stay empty

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <numeric>
 
 #include "render/ambient_render.h"
@@ -28,6 +29,17 @@ int tile_rows_per_dispatch(const DeviceInfo& device, int tiles_y)
 {
   return device.type == "CPU" ? std::max(tiles_y, 1) : 8;
 }
+
+// Waits for the queue when an exception leaves the scope: commands must not read host arrays
+// that the unwinding frees.
+struct FinishOnUnwind {
+  cl_command_queue queue;
+  int exceptions = std::uncaught_exceptions();
+  ~FinishOnUnwind()
+  {
+    if (std::uncaught_exceptions() > exceptions) clFinish(queue);
+  }
+};
 
 RenderStats stats_of_counts(const PixelCount* c, size_t rays)
 {
@@ -97,6 +109,9 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
                              "(camera.width, camera.height)";
   size_t total = 0;
   ClBuffer params, nodes, colors, host_offsets, host_indices, host_masks, out;
+  // Those buffers may wrap fs's arrays (make_wrapping_buffer): every way out of here waits for
+  // the commands that read them, a blocking read on return and this on an error.
+  FinishOnUnwind finish_on_unwind{runtime_.queue()};
   RenderStats stats;
 
   auto t0 = Clock::now();
@@ -107,13 +122,13 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
                 true);
     if (count) prepare_device_nodes(runtime_, p, params.h, fs.device_nodes->world_nodes, count, fs.camera_position, nodes.h);
   } else {
-    make_buffer(runtime_, nodes, fs.nodes.size() * sizeof(Node), fs.nodes.data(), "nodes", fewer_nodes, total);
+    make_wrapping_buffer(runtime_, nodes, fs.nodes.size() * sizeof(Node), fs.nodes.data(), "nodes", fewer_nodes, total);
   }
   if (fs.device_nodes && fs.device_nodes->colors) {
     colors = ClBuffer::shared(fs.device_nodes->colors);
   } else {
-    make_buffer(runtime_, colors, fs.node_colors.size() * sizeof(float4), fs.node_colors.data(), "node colours",
-                fewer_nodes, total);
+    make_wrapping_buffer(runtime_, colors, fs.node_colors.size() * sizeof(float4), fs.node_colors.data(),
+                         "node colours", fewer_nodes, total);
   }
   double upload_seconds = seconds_since(t0);
 
@@ -129,14 +144,14 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
     stats.longest_list = device_bins.longest;
   } else {
     auto t_up = Clock::now();
-    make_buffer(runtime_, host_offsets, fs.bins.offset.size() * sizeof(uint32_t), fs.bins.offset.data(),
-                "tile offsets", "use a larger tile (render.tile) or a smaller image "
-                "(camera.width, camera.height)", total);
-    make_buffer(runtime_, host_indices, fs.bins.node_index.size() * sizeof(uint32_t), fs.bins.node_index.data(),
-                "tile node lists", larger_tiles, total);
+    make_wrapping_buffer(runtime_, host_offsets, fs.bins.offset.size() * sizeof(uint32_t), fs.bins.offset.data(),
+                         "tile offsets", "use a larger tile (render.tile) or a smaller image "
+                         "(camera.width, camera.height)", total);
+    make_wrapping_buffer(runtime_, host_indices, fs.bins.node_index.size() * sizeof(uint32_t),
+                         fs.bins.node_index.data(), "tile node lists", larger_tiles, total);
     if (!fs.bins.pixel_mask.empty())
-      make_buffer(runtime_, host_masks, fs.bins.pixel_mask.size() * sizeof(uint64_t), fs.bins.pixel_mask.data(),
-                  "tile pixel masks", larger_tiles, total);
+      make_wrapping_buffer(runtime_, host_masks, fs.bins.pixel_mask.size() * sizeof(uint64_t),
+                           fs.bins.pixel_mask.data(), "tile pixel masks", larger_tiles, total);
     upload_seconds += seconds_since(t_up);
     offsets = host_offsets.h;
     indices = host_indices.h;

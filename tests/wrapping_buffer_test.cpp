@@ -1,0 +1,90 @@
+// make_wrapping_buffer (cl/cl_objects.h): on a CPU device a page-aligned host array becomes the
+// buffer itself, with no copy (the buffer then reads what the host array holds now), a
+// misaligned one is copied as make_buffer copies it; and a frame's arrays, which the renderer
+// wraps, are page-aligned (core/page_aligned.h). The pixels through wrapped buffers are every
+// other device test's.
+#include <cstdint>
+#include <numeric>
+#include <vector>
+
+#include "cl/cl_objects.h"
+#include "core/page_aligned.h"
+#include "render/frame_setup.h"
+#include "test_support.h"
+
+namespace bc::test {
+namespace {
+
+std::vector<uint32_t> read_back(ClRuntime& rt, cl_mem buffer, size_t count)
+{
+  std::vector<uint32_t> out(count);
+  cl_check(clEnqueueReadBuffer(rt.queue(), buffer, CL_TRUE, 0, count * sizeof(uint32_t), out.data(), 0, nullptr,
+                               nullptr),
+           "clEnqueueReadBuffer(test)");
+  return out;
+}
+
+bool page_aligned(const void* p) { return reinterpret_cast<uintptr_t>(p) % kPageAlignment == 0; }
+
+TEST(WrappingBuffer, PageAlignedArrayOnACpuDeviceIsTheBufferItself)
+{
+  ClRuntime& rt = runtime();
+  ASSERT_EQ(rt.device_info().type, "CPU") << "the tests run on PoCL's CPU device";
+  ASSERT_GT(rt.base_address_alignment(), 0u);
+  PageAlignedVector<uint32_t> host(4096);
+  std::iota(host.begin(), host.end(), 0u);
+  ASSERT_TRUE(page_aligned(host.data()));
+  size_t total = 0;
+  ClBuffer buffer;
+  EXPECT_TRUE(make_wrapping_buffer(rt, buffer, host.size() * sizeof(uint32_t), host.data(), "test array", "-", total));
+  EXPECT_EQ(total, host.size() * sizeof(uint32_t));
+  host[17] = 123456789u;  // after creation: only a buffer over the host's memory sees it
+  std::vector<uint32_t> seen = read_back(rt, buffer.h, host.size());
+  EXPECT_EQ(seen[17], 123456789u);
+  EXPECT_EQ(seen[4095], 4095u);
+}
+
+TEST(WrappingBuffer, MisalignedArrayIsCopied)
+{
+  ClRuntime& rt = runtime();
+  PageAlignedVector<uint32_t> host(4097);
+  std::iota(host.begin(), host.end(), 0u);
+  const uint32_t* misaligned = host.data() + 1;  // 4 bytes past a page: below any base alignment but 4
+  ASSERT_GT(rt.base_address_alignment(), sizeof(uint32_t));
+  size_t total = 0;
+  ClBuffer buffer;
+  EXPECT_FALSE(make_wrapping_buffer(rt, buffer, 4096 * sizeof(uint32_t), misaligned, "test array", "-", total));
+  host[18] = 987654321u;  // the copy was taken before
+  std::vector<uint32_t> seen = read_back(rt, buffer.h, 4096);
+  EXPECT_EQ(seen[17], 18u);
+  EXPECT_EQ(seen[0], 1u);
+}
+
+TEST(WrappingBuffer, EmptyArrayGetsTheStandInBuffer)
+{
+  ClRuntime& rt = runtime();
+  size_t total = 0;
+  ClBuffer buffer;
+  EXPECT_FALSE(make_wrapping_buffer(rt, buffer, 0, nullptr, "empty list", "-", total));
+  EXPECT_NE(buffer.h, nullptr);
+}
+
+TEST(WrappingBuffer, FrameArraysArePageAligned)
+{
+  Scene s = basic_scene(BC_KERNEL_BLOB, BC_MODE_SUM, 0.5, 64);
+  s.nodes = {{{0, 0, 0}, 1, 1}, {{0.8, 0, 0}, 1, 1}, {{0, 0.7, 0.2}, 0.5, 1}};
+  s.node_velocity = {{0, 1, 0}, {0, 0, 3}, {4, 0, 3}};
+  s.material.color_by = "velocity";
+  FrameSetup frame = prepare_frame(s, Binning::Host);
+  ASSERT_FALSE(frame.bins.node_index.empty());
+  ASSERT_FALSE(frame.bins.pixel_mask.empty());
+  ASSERT_EQ(frame.node_colors.size(), 3u);
+  EXPECT_TRUE(page_aligned(frame.nodes.data()));
+  EXPECT_TRUE(page_aligned(frame.node_colors.data()));
+  EXPECT_TRUE(page_aligned(frame.bins.offset.data()));
+  EXPECT_TRUE(page_aligned(frame.bins.node_index.data()));
+  EXPECT_TRUE(page_aligned(frame.bins.pixel_mask.data()));
+}
+
+}  // namespace
+}  // namespace bc::test
