@@ -26,3 +26,31 @@ typedef RealLanes<BC_WORK_ITEM_LANES> lanes_t;
 #define BC_LANES_LOAD(p) lanes_t::load(p)
 #define BC_LANES_STORE(v, p) (v).store(p)
 #endif
+
+/* acc folded with the lanes of v in lane order, f(...f(f(acc, v0), v1)..., vN-1), for the sums'
+ * final reduction; f is a function or function-like macro, v an lvalue. On the device the lanes
+ * are read as components, so the reduction stays in registers: stored to a private array and
+ * read back one by one it had been a quarter of the bounds' time on PoCL (AMD's cores do not
+ * forward a vector store to scalar loads inside it), with the same sums in the same order. */
+#define BC_LANES_ADD(a, b) ((a) + (b))
+#ifdef __OPENCL_VERSION__
+#if BC_WORK_ITEM_LANES == 1
+#define BC_LANES_FOLD(f, acc, v) f(acc, v)
+#elif BC_WORK_ITEM_LANES == 2
+#define BC_LANES_FOLD(f, acc, v) f(f(acc, (v).s0), (v).s1)
+#elif BC_WORK_ITEM_LANES == 4
+#define BC_LANES_FOLD(f, acc, v) f(f(f(f(acc, (v).s0), (v).s1), (v).s2), (v).s3)
+#elif BC_WORK_ITEM_LANES == 8
+#define BC_LANES_FOLD(f, acc, v) \
+  f(f(f(f(f(f(f(f(acc, (v).s0), (v).s1), (v).s2), (v).s3), (v).s4), (v).s5), (v).s6), (v).s7)
+#elif BC_WORK_ITEM_LANES == 16
+#define BC_LANES_FOLD8(f, acc, v) \
+  f(f(f(f(f(f(f(f(acc, (v).s0), (v).s1), (v).s2), (v).s3), (v).s4), (v).s5), (v).s6), (v).s7)
+#define BC_LANES_FOLD(f, acc, v) \
+  f(f(f(f(f(f(f(f(BC_LANES_FOLD8(f, acc, v), (v).s8), (v).s9), (v).sa), (v).sb), (v).sc), (v).sd), (v).se), (v).sf)
+#else
+#error "BC_WORK_ITEM_LANES must be 1, 2, 4, 8 or 16"
+#endif
+#else
+#define BC_LANES_FOLD(f, acc, v) (v).fold([](real x_, real y_) { return f(x_, y_); }, (acc))
+#endif

@@ -272,17 +272,10 @@ BC_FN void accum_cache(BC_CONSTANT const RenderParams* p, const RaySet* rs, real
     }
   }
   if (full > 0) { /* the lanes' sums in lane order */
-    real l1[BC_LANES], m1[BC_LANES], l2[BC_LANES], m2[BC_LANES];
-    BC_LANES_STORE(s1, l1);
-    BC_LANES_STORE(d1, m1);
-    BC_LANES_STORE(s2, l2);
-    BC_LANES_STORE(d2, m2);
-    for (int l = 0; l < BC_LANES; ++l) {
-      a->s1 += l1[l];
-      a->d1 += m1[l];
-      a->s2 += l2[l];
-      a->d2 += m2[l];
-    }
+    a->s1 = BC_LANES_FOLD(BC_LANES_ADD, a->s1, s1);
+    a->d1 = BC_LANES_FOLD(BC_LANES_ADD, a->d1, d1);
+    a->s2 = BC_LANES_FOLD(BC_LANES_ADD, a->s2, s2);
+    a->d2 = BC_LANES_FOLD(BC_LANES_ADD, a->d2, d2);
   }
   for (int i = full; i < reach; ++i) accum_point(p, a, ray_cached(rs, i), t);
 }
@@ -528,11 +521,8 @@ BC_FN void bound_cache_values(BC_CONSTANT const RenderParams* p, BoundRounding b
       lane[7] += weight;
       lane[8] += weight * fmax(fabs(dqlo), fabs(dqhi));
     }
-    for (int a = 0; a < BC_BOUND_SUMS; ++a) { /* the lanes' sums in lane order */
-      real l[BC_LANES];
-      BC_LANES_STORE(lane[a], l);
-      for (int k = 0; k < BC_LANES; ++k) acc[a] = a == 4 ? fmax(acc[a], l[k]) : acc[a] + l[k];
-    }
+    for (int a = 0; a < BC_BOUND_SUMS; ++a) /* the lanes' sums in lane order */
+      acc[a] = a == 4 ? BC_LANES_FOLD(fmax, acc[a], lane[a]) : BC_LANES_FOLD(BC_LANES_ADD, acc[a], lane[a]);
   }
   for (int i = full; i < reach; ++i) accum_bound(p, br, ray_cached(rs, i), ta, tb, 0, 0, acc);
 }

@@ -19,6 +19,13 @@ struct RealLanes {
     return r;
   }
   void store(real* p) const { for (int l = 0; l < N; ++l) p[l] = v[l]; }
+  // f(...f(f(acc, v[0]), v[1])..., v[N-1]): BC_LANES_FOLD (cl_kernels/lanes.h)
+  template <typename F>
+  real fold(F f, real acc) const
+  {
+    for (int l = 0; l < N; ++l) acc = f(acc, v[l]);
+    return acc;
+  }
   template <typename F>
   static RealLanes map(F f, const RealLanes& a)
   {
