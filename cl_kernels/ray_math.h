@@ -521,8 +521,19 @@ BC_FN void bound_cache_values(BC_CONSTANT const RenderParams* p, BoundRounding b
       lane[7] += weight;
       lane[8] += weight * fmax(fabs(dqlo), fabs(dqhi));
     }
-    for (int a = 0; a < BC_BOUND_SUMS; ++a) /* the lanes' sums in lane order */
-      acc[a] = a == 4 ? BC_LANES_FOLD(fmax, acc[a], lane[a]) : BC_LANES_FOLD(BC_LANES_ADD, acc[a], lane[a]);
+    /* the lanes' sums in lane order, each by name: indexed in a loop, the lanes went to memory */
+    acc[0] = BC_LANES_FOLD(BC_LANES_ADD, acc[0], lane[0]);
+    acc[1] = BC_LANES_FOLD(BC_LANES_ADD, acc[1], lane[1]);
+    if (BC_MODE_OF(p) == BC_MODE_RATIO) { /* else still 0, as their lanes */
+      acc[2] = BC_LANES_FOLD(BC_LANES_ADD, acc[2], lane[2]);
+      acc[3] = BC_LANES_FOLD(BC_LANES_ADD, acc[3], lane[3]);
+      acc[4] = BC_LANES_FOLD(fmax, acc[4], lane[4]);
+      acc[9] = BC_LANES_FOLD(BC_LANES_ADD, acc[9], lane[9]);
+    }
+    acc[5] = BC_LANES_FOLD(BC_LANES_ADD, acc[5], lane[5]);
+    acc[6] = BC_LANES_FOLD(BC_LANES_ADD, acc[6], lane[6]);
+    acc[7] = BC_LANES_FOLD(BC_LANES_ADD, acc[7], lane[7]);
+    acc[8] = BC_LANES_FOLD(BC_LANES_ADD, acc[8], lane[8]);
   }
   for (int i = full; i < reach; ++i) accum_bound(p, br, ray_cached(rs, i), ta, tb, 0, 0, acc);
 }
