@@ -3,7 +3,7 @@
  * lane loops of ray_math.h are written in it, so that every compiler gets explicit vectors:
  * Intel's CPU compiler did not vectorise the same loops written over arrays of lanes (1 and 8
  * lanes took it the same time), PoCL's LLVM did. BC_LANES_LOAD(p) reads lanes consecutive
- * values from p, BC_LANES_STORE(v, p) writes them back, in lane order. No include guard: the C++
+ * values from p, in lane order; BC_LANES_FOLD (below) folds them into one. No include guard: the C++
  * side includes it per namespace. */
 #ifndef BC_WORK_ITEM_LANES
 #define BC_WORK_ITEM_LANES 8
@@ -13,18 +13,15 @@
 #if BC_WORK_ITEM_LANES == 1
 typedef real lanes_t;
 #define BC_LANES_LOAD(p) (*(p))
-#define BC_LANES_STORE(v, p) (*(p) = (v))
 #else
 #define BC_LANES_CAT2(a, b) a##b
 #define BC_LANES_CAT(a, b) BC_LANES_CAT2(a, b)
 typedef BC_LANES_CAT(float, BC_WORK_ITEM_LANES) lanes_t;
 #define BC_LANES_LOAD(p) BC_LANES_CAT(vload, BC_WORK_ITEM_LANES)(0, (p))
-#define BC_LANES_STORE(v, p) BC_LANES_CAT(vstore, BC_WORK_ITEM_LANES)((v), 0, (p))
 #endif
 #else
 typedef RealLanes<BC_WORK_ITEM_LANES> lanes_t;
 #define BC_LANES_LOAD(p) lanes_t::load(p)
-#define BC_LANES_STORE(v, p) (v).store(p)
 #endif
 
 /* acc folded with the lanes of v in lane order, f(...f(f(acc, v0), v1)..., vN-1), for the sums'

@@ -18,7 +18,6 @@ struct RealLanes {
     for (int l = 0; l < N; ++l) r.v[l] = p[l];
     return r;
   }
-  void store(real* p) const { for (int l = 0; l < N; ++l) p[l] = v[l]; }
   // f(...f(f(acc, v[0]), v[1])..., v[N-1]): BC_LANES_FOLD (cl_kernels/lanes.h)
   template <typename F>
   real fold(F f, real acc) const
