@@ -89,7 +89,7 @@ TEST(NodeColor, SpeedsGoThroughTheColormap)
   s.nodes = {{{0, 0, 0}, 1, 1}, {{1, 0, 0}, 1, 1}, {{2, 0, 0}, 1, 1}};
   s.node_velocity = {{0, 1, 0}, {0, 0, 3}, {4, 0, 3}};  // speeds 1, 3, 5
   s.material.color_by = "velocity";
-  std::vector<float4> c = node_colors(s);
+  PageAlignedVector<float4> c = node_colors(s);
   ASSERT_EQ(c.size(), 3u);
   glm::dvec3 lo = colormap_linear("viridis", 0), mid = colormap_linear("viridis", 0.5), hi = colormap_linear("viridis", 1);
   EXPECT_NEAR(c[0].x, lo.x, 1e-6);

@@ -128,7 +128,7 @@ void create_buffer(ClRuntime& rt, ClBuffer& buf, size_t bytes, const void* data,
          "CL_DEVICE_GLOBAL_MEM_SIZE of ", global, " bytes (", device, "); ", setting);
   cl_int err = CL_SUCCESS;
   cl_mem_flags flags = read_write ? CL_MEM_READ_WRITE : data ? CL_MEM_READ_ONLY : CL_MEM_WRITE_ONLY;
-  if (data) flags |= wrap && data != dummy ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR;
+  if (data) flags |= wrap ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR;
   if (inject_alloc) {  // a real failing call: more than the device allows in one buffer
     buf.h = clCreateBuffer(rt.context(), CL_MEM_READ_WRITE, max_alloc + 1, nullptr, &err);
     if (err == CL_SUCCESS) err = CL_MEM_OBJECT_ALLOCATION_FAILURE;  // a driver that does not check

@@ -372,8 +372,7 @@ FrameSetup prepare_frame(const Scene& scene, Binning binning, NodeHulls hulls)
     f.strength_hull = {sh[0], sh[1], sh[2], sh[3]};
     fs.nodes.push_back(f);
   }
-  const std::vector<float4> colors = node_colors(scene);
-  fs.node_colors.assign(colors.begin(), colors.end());
+  fs.node_colors = node_colors(scene);
   if (binning == Binning::Host) {
     auto t0 = std::chrono::steady_clock::now();
     fs.bins = bin_nodes(p, fs.nodes64);

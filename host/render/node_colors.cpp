@@ -34,7 +34,7 @@ glm::dvec3 colormap_linear(const std::string& name, double t)
   return {srgb_to_linear(srgb.x), srgb_to_linear(srgb.y), srgb_to_linear(srgb.z)};
 }
 
-std::vector<float4> node_colors(const Scene& scene)
+PageAlignedVector<float4> node_colors(const Scene& scene)
 {
   const Material& m = scene.material;
   if (m.color_by.empty()) return {};
@@ -54,7 +54,7 @@ std::vector<float4> node_colors(const Scene& scene)
     lo = *mn;
     hi = *mx > *mn ? *mx : *mn + 1;  // all one speed: the colormap's start
   }
-  std::vector<float4> colors(speed.size());
+  PageAlignedVector<float4> colors(speed.size());
   for (size_t n = 0; n < speed.size(); ++n) {
     glm::dvec3 c = colormap_linear(m.colormap, (speed[n] - lo) / (hi - lo));
     colors[n] = {static_cast<float>(c.x), static_cast<float>(c.y), static_cast<float>(c.z), 1.0f};
