@@ -105,7 +105,7 @@ __kernel void bin_fill(__constant RenderParams* params, uint count, __global con
     for (int tx = r.x; tx <= r.y; ++tx) tile_nodes[atomic_inc(&cursor[ty * params->tiles_x + tx])] = n;
 }
 
-inline int node_before(__global const float* key, uint a, uint b)
+static inline int node_before(__global const float* key, uint a, uint b)
 {
   return key[a] < key[b] || (key[a] == key[b] && a < b);
 }

@@ -7,7 +7,10 @@
 #define BC_DEVICE_COMPAT_H
 
 #ifdef __OPENCL_VERSION__
-#define BC_FN inline
+/* static: a function no kernel of the variant calls is not emitted, and one called once is
+ * inlined by the front end. PoCL parses the program's LLVM bitcode whenever it loads a cached
+ * binary, before every render: 126 KB of bitcode took 11 ms, these 85 KB 7 ms. */
+#define BC_FN static inline
 #define BC_GLOBAL __global
 #define BC_CONSTANT __constant
 typedef float real;
@@ -25,7 +28,7 @@ typedef float3 vec3r;
  * none is fused into the sum: the bits of PoCL's dot, without the dpps Intel's compiler makes
  * of dot, which is microcoded on AMD's cores and held back every scan of a tile's list. */
 #ifdef BC_DOT_BY_COMPONENTS
-inline float dot_xyz(float3 a, float3 b)
+static inline float dot_xyz(float3 a, float3 b)
 {
   float x = a.x * b.x;
   float y = a.y * b.y;

@@ -20,7 +20,7 @@ typedef struct {
 
 /* Copies the list into the stage when it fits, with every work-item of the group taking part
  * (all of them must call this: it holds the barrier); returns whether it did. */
-inline int stage_tile(__global const Node* nodes, __global const uint* list, uint count, float3 forward,
+static inline int stage_tile(__global const Node* nodes, __global const uint* list, uint count, float3 forward,
                       __local Node* stage_nodes, __local float* stage_key, __local uint* stage_index,
                       TileStage* stage)
 {
