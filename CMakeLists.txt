@@ -56,8 +56,8 @@ add_custom_command(
   VERBATIM)
 
 # Lean start (README, "Start-up and output speed"): the `blobcast` executable links only what
-# render, devices and sim use (OpenCL, libpng, OpenEXR, zlib). fit (Ceres), view (GLFW + OpenGL),
-# bench and any image format besides PNG and EXR (OpenImageIO) are MODULE libraries next to it,
+# render, devices and sim use (OpenCL, libpng, zlib). fit (Ceres), view (GLFW + OpenGL), bench,
+# EXR (OpenEXR) and any other image format besides PNG (OpenImageIO) are MODULE libraries next to it,
 # loaded on demand (host/core/module_loader.h). The executable holds every object of the core and
 # sim layers and exports their symbols (ENABLE_EXPORTS); the command modules resolve against it, so
 # one process has one copy of the core's state. The *_objects libraries are those layers' objects;
@@ -115,7 +115,7 @@ target_include_directories(blobcast_core_objects PUBLIC ${CMAKE_SOURCE_DIR}/host
 target_compile_definitions(blobcast_core_objects PUBLIC CL_TARGET_OPENCL_VERSION=120
                            BLOBCAST_VERSION="${PROJECT_VERSION}")
 target_link_libraries(blobcast_core_objects PUBLIC OpenCL::OpenCL nlohmann_json::nlohmann_json ZLIB::ZLIB PNG::PNG
-                                                   OpenEXR::OpenEXR ${CMAKE_DL_LIBS})
+                                                   ${CMAKE_DL_LIBS})
 # Position-independent: the Python package's extension module links them too.
 set_target_properties(blobcast_core_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_library(blobcast_core STATIC)
@@ -202,7 +202,13 @@ add_library(blobcast_oiio_module MODULE host/io/oiio_image_module.cpp)
 target_include_directories(blobcast_oiio_module PRIVATE ${CMAKE_SOURCE_DIR}/host)
 target_link_libraries(blobcast_oiio_module PRIVATE PkgConfig::OIIO)
 set_target_properties(blobcast_oiio_module PROPERTIES OUTPUT_NAME blobcast-oiio)
-set(BLOBCAST_MODULES blobcast_fit_module blobcast_view_module blobcast_bench_module blobcast_oiio_module)
+# EXR files: OpenEXR alone, likewise (its four libraries cost every start 3 ms when linked).
+add_library(blobcast_exr_module MODULE host/io/exr_image_module.cpp)
+target_include_directories(blobcast_exr_module PRIVATE ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/cl_kernels ${GLM_INCLUDE_DIR})
+target_link_libraries(blobcast_exr_module PRIVATE OpenEXR::OpenEXR)
+set_target_properties(blobcast_exr_module PROPERTIES OUTPUT_NAME blobcast-exr)
+set(BLOBCAST_MODULES blobcast_fit_module blobcast_view_module blobcast_bench_module blobcast_oiio_module
+                     blobcast_exr_module)
 set_target_properties(${BLOBCAST_MODULES} PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 # Building blobcast builds what it loads.
 add_dependencies(blobcast ${BLOBCAST_MODULES})

@@ -10,13 +10,14 @@ set_target_properties(_blobcast PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${BLOBCAST_P
 add_custom_command(TARGET _blobcast POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/blobcast/__init__.py
           ${BLOBCAST_PYTHON_PACKAGE}/__init__.py
-  # Image.save of formats besides PNG and EXR loads OpenImageIO's module from the package's folder.
-  COMMAND ${CMAKE_COMMAND} -E copy_if_different $<TARGET_FILE:blobcast_oiio_module> ${BLOBCAST_PYTHON_PACKAGE}/)
-add_dependencies(_blobcast blobcast_oiio_module)
+  # Image.save of formats besides PNG loads OpenEXR's or OpenImageIO's module from the package's folder.
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different $<TARGET_FILE:blobcast_oiio_module> ${BLOBCAST_PYTHON_PACKAGE}/
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different $<TARGET_FILE:blobcast_exr_module> ${BLOBCAST_PYTHON_PACKAGE}/)
+add_dependencies(_blobcast blobcast_oiio_module blobcast_exr_module)
 # Only pip install . (pyproject.toml: install.components) installs these, into the wheel.
 install(TARGETS _blobcast LIBRARY DESTINATION blobcast COMPONENT python EXCLUDE_FROM_ALL)
 install(FILES blobcast/__init__.py DESTINATION blobcast COMPONENT python EXCLUDE_FROM_ALL)
-install(TARGETS blobcast_oiio_module LIBRARY DESTINATION blobcast COMPONENT python EXCLUDE_FROM_ALL)
+install(TARGETS blobcast_oiio_module blobcast_exr_module LIBRARY DESTINATION blobcast COMPONENT python EXCLUDE_FROM_ALL)
 
 # pytest on the built package, in the virtual environment `make` creates (BUILD/python-venv, with
 # Debian's numpy and pytest); without it the test is skipped with a message.

@@ -31,7 +31,8 @@ add_executable(blobcast_tests
   kernel_layout_test.cpp
   pixel_mask_test.cpp
   wrapping_buffer_test.cpp)
-target_link_libraries(blobcast_tests PRIVATE blobcast_bench blobcast_test_main)
+# OpenEXR: the tests read the files' headers themselves, an independent look at what the module wrote.
+target_link_libraries(blobcast_tests PRIVATE blobcast_bench blobcast_test_main OpenEXR::OpenEXR)
 target_compile_definitions(blobcast_tests PRIVATE
   BLOBCAST_BINARY="$<TARGET_FILE:blobcast>"
   BLOBCAST_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

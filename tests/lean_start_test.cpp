@@ -1,5 +1,5 @@
 // Lean start: the `blobcast` executable links only what render, devices and sim use; fit, view,
-// bench and the image formats besides PNG and EXR come from modules loaded on demand
+// bench and the image formats besides PNG come from modules loaded on demand
 // (core/module_loader.h). Checked on the real binary: its shared-library closure (ldd), the
 // libraries a run actually loads (LD_DEBUG=files), and the error when a module is missing.
 #include <cstdlib>
@@ -43,6 +43,7 @@ TEST(LeanStart, ExecutableLinksNoHeavyLibrary)
   ASSERT_EQ(exe.exit_code, 0) << exe.output;
   ASSERT_NE(exe.output.find("libOpenCL"), std::string::npos) << exe.output;
   EXPECT_EQ(heavy_libraries_in(exe.output), std::vector<std::string>{}) << exe.output;
+  EXPECT_EQ(exe.output.find("libOpenEXR"), std::string::npos) << "OpenEXR belongs to blobcast-exr.so:\n" << exe.output;
   size_t libraries = 0;
   for (char c : exe.output) libraries += c == '\n';
   std::printf("blobcast links %zu shared libraries (ldd lines)\n", libraries);
@@ -52,7 +53,8 @@ TEST(LeanStart, ExecutableLinksNoHeavyLibrary)
     const char* library;
   };
   for (Module m : {Module{"blobcast-oiio.so", "libOpenImageIO"}, Module{"blobcast-bench.so", "libOpenImageIO"},
-                   Module{"blobcast-fit.so", "libcholmod"}, Module{"blobcast-view.so", "libglfw"}}) {
+                   Module{"blobcast-fit.so", "libcholmod"}, Module{"blobcast-view.so", "libglfw"},
+                   Module{"blobcast-exr.so", "libOpenEXR"}}) {
     CliRun r = run_logged("ldd " + (kBinFolder / m.file).string(), d / (std::string(m.file) + ".ldd"));
     ASSERT_EQ(r.exit_code, 0) << m.file << ": " << r.output;
     EXPECT_NE(r.output.find(m.library), std::string::npos) << m.file << ":\n" << r.output;
@@ -80,6 +82,24 @@ TEST(LeanStart, RenderLoadsOpenImageIOOnlyForOtherFormats)
   EXPECT_EQ(heavy_libraries_in(devices.output), std::vector<std::string>{});
 }
 
+// OpenEXR's four libraries cost every start 3 ms: a PNG render never loads them, an EXR render
+// loads them through blobcast-exr.so.
+TEST(LeanStart, RenderLoadsOpenExrOnlyForExr)
+{
+  fs::path d = temp_dir("lean_start_exr");
+  std::string render = "render " + kScene + " --width 16 --height 16 -o ";
+  CliRun png = run_blobcast_logged(render + (d / "x.png").string(), d / "png.log", "LD_DEBUG=files");
+  ASSERT_EQ(png.exit_code, 0) << png.output;
+  ASSERT_NE(png.output.find("libpng16"), std::string::npos) << "LD_DEBUG=files lists no loads:\n" << png.output;
+  EXPECT_EQ(png.output.find("libOpenEXR"), std::string::npos) << png.output;
+  EXPECT_EQ(png.output.find("blobcast-exr.so"), std::string::npos) << png.output;
+  CliRun exr = run_blobcast_logged(render + (d / "x.exr").string(), d / "exr.log", "LD_DEBUG=files");
+  ASSERT_EQ(exr.exit_code, 0) << exr.output;
+  EXPECT_NE(exr.output.find("blobcast-exr.so"), std::string::npos) << exr.output;
+  EXPECT_NE(exr.output.find("libOpenEXR"), std::string::npos) << exr.output;
+  EXPECT_TRUE(fs::exists(d / "x.exr"));
+}
+
 TEST(LeanStart, EachModuleCommandStarts)
 {
   fs::path d = temp_dir("lean_start_modules");
@@ -90,8 +110,8 @@ TEST(LeanStart, EachModuleCommandStarts)
   }
 }
 
-// The executable alone in a folder: the commands that need a module say which, where it was
-// looked for, and exit non-zero; render and devices work without any.
+// The executable alone in a folder: the commands and outputs that need a module say which, where
+// it was looked for, and exit non-zero; render to PNG and devices work without any.
 TEST(LeanStart, MissingModuleIsAClearError)
 {
   fs::path d = temp_dir("lean_start_alone");
@@ -107,6 +127,12 @@ TEST(LeanStart, MissingModuleIsAClearError)
   EXPECT_NE(tif.output.find("the module blobcast-oiio.so is missing"), std::string::npos) << tif.output;
   EXPECT_EQ(tif.output.find("rendered in"), std::string::npos) << "the output was checked only after the render";
   EXPECT_FALSE(fs::exists(d / "x.tif"));
+  CliRun exr = run_logged(exe + " render " + kScene + " --width 8 --height 8 -o " + (d / "x.exr").string(), d / "exr.log");
+  EXPECT_NE(exr.exit_code, 0) << exr.output;
+  EXPECT_NE(exr.output.find("EXR images (OpenEXR): the module blobcast-exr.so is missing"), std::string::npos)
+      << exr.output;
+  EXPECT_EQ(exr.output.find("rendered in"), std::string::npos) << "the output was checked only after the render";
+  EXPECT_FALSE(fs::exists(d / "x.exr"));
   CliRun png = run_logged(exe + " render " + kScene + " --width 8 --height 8 -o " + (d / "x.png").string(), d / "png.log");
   EXPECT_EQ(png.exit_code, 0) << png.output;
   EXPECT_TRUE(fs::exists(d / "x.png"));

@@ -33,22 +33,29 @@ fs::path code_folder()
   return executable_folder();
 }
 
-void* load_module(const std::string& file, const std::string& needed_for)
+// The module's path: beside this code, then in ../lib/blobcast; fails naming both.
+fs::path find_module(const std::string& file, const std::string& needed_for)
 {
   fs::path here = code_folder();
   const fs::path candidates[] = {here / file, (here / ".." / "lib" / "blobcast" / file).lexically_normal()};
-  for (const fs::path& path : candidates) {
-    if (!fs::exists(path)) continue;
-    // RTLD_NOW: a symbol the module lacks is reported here, not as a crash mid-command.
-    void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
-    if (!handle) fail(needed_for, ": cannot load the module ", path.string(), ": ", dlerror());
-    return handle;
-  }
+  for (const fs::path& path : candidates)
+    if (fs::exists(path)) return path;
   fail(needed_for, ": the module ", file, " is missing (looked for ", candidates[0].string(), " and ",
        candidates[1].string(), "; build it with `cmake --build BUILD --target blobcast`)");
 }
 
+void* load_module(const std::string& file, const std::string& needed_for)
+{
+  fs::path path = find_module(file, needed_for);
+  // RTLD_NOW: a symbol the module lacks is reported here, not as a crash mid-command.
+  void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (!handle) fail(needed_for, ": cannot load the module ", path.string(), ": ", dlerror());
+  return handle;
+}
+
 }  // namespace
+
+void check_module_present(const std::string& file, const std::string& needed_for) { find_module(file, needed_for); }
 
 void* module_symbol(const std::string& file, const char* symbol, const std::string& needed_for)
 {

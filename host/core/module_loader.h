@@ -11,6 +11,11 @@ namespace bc {
 // `needed_for` says what wants it, for the message. Fails naming the paths tried and dlerror().
 void* module_symbol(const std::string& file, const char* symbol, const std::string& needed_for);
 
+// Fails as module_symbol does when `file` is in neither place, without loading it: a command
+// checks its outputs' modules before the work (loading one then would wait on the dynamic loader's
+// lock while the OpenCL implementation loads beside it).
+void check_module_present(const std::string& file, const std::string& needed_for);
+
 template <typename Function>
 Function* module_function(const std::string& file, const char* symbol, const std::string& needed_for)
 {

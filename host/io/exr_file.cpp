@@ -1,20 +1,10 @@
 #include "io/exr_file.h"
 
-#include <OpenEXR/ImfChannelList.h>
-#include <OpenEXR/ImfFrameBuffer.h>
-#include <OpenEXR/ImfHeader.h>
-#include <OpenEXR/ImfInputFile.h>
-#include <OpenEXR/ImfOutputFile.h>
-#include <OpenEXR/ImfStandardAttributes.h>
-#include <OpenEXR/ImfThreading.h>
-
-#include <algorithm>
-#include <cstring>
-#include <mutex>
-#include <thread>
 #include <vector>
 
 #include "core/error.h"
+#include "core/module_loader.h"
+#include "io/exr_image_module.h"
 
 namespace bc {
 namespace {
@@ -27,33 +17,18 @@ constexpr int kFlagsChannel = 11;  // optional on reading: files written before 
 struct CompressionName {
   ExrCompression value;
   const char* name;
-  Imf::Compression imf;
 };
 const CompressionName kCompressions[] = {
-    {ExrCompression::None, "none", Imf::NO_COMPRESSION},  {ExrCompression::Rle, "rle", Imf::RLE_COMPRESSION},
-    {ExrCompression::Zips, "zips", Imf::ZIPS_COMPRESSION}, {ExrCompression::Zip, "zip", Imf::ZIP_COMPRESSION},
-    {ExrCompression::Piz, "piz", Imf::PIZ_COMPRESSION},    {ExrCompression::Pxr24, "pxr24", Imf::PXR24_COMPRESSION},
-    {ExrCompression::B44, "b44", Imf::B44_COMPRESSION},    {ExrCompression::B44a, "b44a", Imf::B44A_COMPRESSION},
-    {ExrCompression::Dwaa, "dwaa", Imf::DWAA_COMPRESSION}, {ExrCompression::Dwab, "dwab", Imf::DWAB_COMPRESSION}};
+    {ExrCompression::None, "none"},   {ExrCompression::Rle, "rle"},   {ExrCompression::Zips, "zips"},
+    {ExrCompression::Zip, "zip"},     {ExrCompression::Piz, "piz"},   {ExrCompression::Pxr24, "pxr24"},
+    {ExrCompression::B44, "b44"},     {ExrCompression::B44a, "b44a"}, {ExrCompression::Dwaa, "dwaa"},
+    {ExrCompression::Dwab, "dwab"}};
 
 const CompressionName& entry_of(ExrCompression c)
 {
   for (const CompressionName& e : kCompressions)
     if (e.value == c) return e;
   fail("EXR compression ", static_cast<int>(c), ": not a compression");
-}
-
-// OpenEXR compresses a file's line blocks on its global thread pool: one thread per core,
-// started with the first EXR written (not at start-up). For none and rle (blocks of one line,
-// little work each) the pool only adds hand-over: measured on 2 cores, a 512^2 file of 12
-// channels took 9 ms without threads and 18 ms with 2 (none), 32 ms either way (rle); those are
-// written on the calling thread, the others (zip, piz, dwa: 16-32 lines a block) on the pool.
-int exr_threads_for(Imf::Compression compression)
-{
-  if (compression == Imf::NO_COMPRESSION || compression == Imf::RLE_COMPRESSION) return 0;
-  static std::once_flag once;
-  std::call_once(once, [] { Imf::setGlobalThreadCount(std::max(1u, std::thread::hardware_concurrency())); });
-  return Imf::globalThreadCount();
 }
 
 }  // namespace
@@ -89,59 +64,21 @@ void write_aov_exr(const std::string& path, const RenderedImage& img, ExrCompres
     o[10] = static_cast<float>(p.field_evaluations);
     o[11] = static_cast<float>(p.flags);
   }
-  try {
-    Imf::Header header(img.width, img.height);
-    header.compression() = entry_of(compression).imf;
-    if (camera) {
-      auto m44 = [](const std::array<float, 16>& a) {
-        return Imath::M44f(a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], a[9], a[10], a[11], a[12], a[13],
-                           a[14], a[15]);
-      };
-      Imf::addWorldToCamera(header, m44(camera->world_to_camera));
-      Imf::addWorldToNDC(header, m44(camera->world_to_ndc));
-    }
-    Imf::FrameBuffer frame;
-    const size_t x_stride = sizeof(float) * kExrChannelCount, y_stride = x_stride * img.width;
-    for (int c = 0; c < kExrChannelCount; ++c) {
-      header.channels().insert(kExrChannels[c], Imf::Channel(Imf::FLOAT));
-      frame.insert(kExrChannels[c],
-                   Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(floats.data() + c), x_stride, y_stride));
-    }
-    Imf::OutputFile file(path.c_str(), header, exr_threads_for(header.compression()));
-    file.setFrameBuffer(frame);
-    file.writePixels(img.height);
-  } catch (const std::exception& e) {
-    fail(path, ": writing the EXR failed: ", e.what());
-  }
+  auto* write = module_function<ExrWriteChannels>(kExrModuleFile, "blobcast_exr_write", kExrModulePurpose);
+  entry_of(compression);  // an unknown value fails here, naming it
+  ExrChannelImage layout{img.width, img.height, kExrChannelCount, kExrChannels};
+  write(path.c_str(), layout, floats.data(), compression, camera ? &*camera : nullptr);
 }
 
 RenderedImage read_exr(const std::string& path)
 {
+  auto* read = module_function<ExrReadChannels>(kExrModuleFile, "blobcast_exr_read", kExrModulePurpose);
   RenderedImage img;
   std::vector<float> f;
-  try {
-    Imf::InputFile file(path.c_str());
-    const Imath::Box2i window = file.header().dataWindow();
-    img.width = window.max.x - window.min.x + 1;
-    img.height = window.max.y - window.min.y + 1;
-    f.resize(static_cast<size_t>(img.width) * img.height * kExrChannelCount);
-    const size_t x_stride = sizeof(float) * kExrChannelCount, y_stride = x_stride * img.width;
-    // The frame buffer's origin is the data window's corner (OpenEXR addresses by absolute pixel).
-    char* origin = reinterpret_cast<char*>(f.data()) - window.min.x * static_cast<ptrdiff_t>(x_stride) -
-                   window.min.y * static_cast<ptrdiff_t>(y_stride);
-    Imf::FrameBuffer frame;
-    for (int c = 0; c < kExrChannelCount; ++c) {
-      if (!file.header().channels().findChannel(kExrChannels[c]) && c != kFlagsChannel)
-        fail(path, ": no channel '", kExrChannels[c], "'");
-      frame.insert(kExrChannels[c], Imf::Slice(Imf::FLOAT, origin + c * sizeof(float), x_stride, y_stride));
-    }
-    file.setFrameBuffer(frame);
-    file.readPixels(window.min.y, window.max.y);
-  } catch (const Error&) {
-    throw;
-  } catch (const std::exception& e) {
-    fail(path, ": cannot read the EXR: ", e.what());
-  }
+  ExrChannelImage layout{0, 0, kExrChannelCount, kExrChannels};
+  read(path.c_str(), &layout, kFlagsChannel, &f);
+  img.width = layout.width;
+  img.height = layout.height;
   img.pixels.resize(static_cast<size_t>(img.width) * img.height);
   for (size_t k = 0; k < img.pixels.size(); ++k) {
     const float* o = &f[k * kExrChannelCount];

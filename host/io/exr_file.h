@@ -1,5 +1,6 @@
 #pragma once
-// The render's EXR (every AOV as a float channel) through OpenEXR directly, written on all cores.
+// The render's EXR (every AOV as a float channel) through OpenEXR, which an on-demand module holds
+// (io/exr_image_module.h: a render that writes no EXR never loads it).
 #include <array>
 #include <limits>
 #include <optional>

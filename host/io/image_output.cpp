@@ -8,6 +8,7 @@
 #include "core/module_loader.h"
 #include "core/srgb_encoding.h"
 #include "io/atomic_file.h"
+#include "io/exr_image_module.h"
 #include "io/oiio_image_module.h"
 #include "io/png_file.h"
 
@@ -49,7 +50,8 @@ void write_through_oiio(const std::string& path, const RenderedImage& img)
 void check_image_format(const std::string& path)
 {
   std::string ext = extension_of(path);
-  if (ext == ".png" || ext == ".exr") return;
+  if (ext == ".png") return;
+  if (ext == ".exr") return check_module_present(kExrModuleFile, kExrModulePurpose);
   if (ext.empty()) fail(path, ": no extension to choose the image format by (.png, .exr, .tif ...)");
   auto* can_write = module_function<OiioCanWrite>(kOiioModuleFile, "blobcast_oiio_can_write", kOiioPurpose);
   if (!can_write(path.c_str()))

@@ -1,7 +1,8 @@
 #pragma once
 // Writes rendered frames, atomically (a temporary file in the same folder, then rename), so a
-// failed write never leaves a partial image behind. PNG and EXR go through libpng and OpenEXR
-// directly; any other format through OpenImageIO, loaded only then (io/oiio_image_module.h).
+// failed write never leaves a partial image behind. PNG goes through libpng, EXR through OpenEXR
+// in its own module (io/exr_image_module.h), any other format through OpenImageIO
+// (io/oiio_image_module.h): each module is loaded only when its format is written.
 #include <string>
 
 #include "io/exr_file.h"
@@ -26,8 +27,8 @@ void write_image(const std::string& path, const RenderedImage& image, const Imag
 // need not bring its per-pixel results back from the device.
 bool writes_only_rgba8(const std::string& path);
 
-// Before a render: path's extension has a writer (other than .png and .exr this loads
-// OpenImageIO). Fails naming path and the cause.
+// Before a render: path's extension has a writer (.exr: the EXR module is there, not yet loaded;
+// other than .png and .exr this loads OpenImageIO). Fails naming path and the cause.
 void check_image_format(const std::string& path);
 // The same, and path's folder exists.
 void check_image_output(const std::string& path);
