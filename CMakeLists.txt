@@ -65,6 +65,7 @@ add_custom_command(
 add_library(blobcast_core_objects OBJECT
   host/core/shared_types_check.cpp
   host/core/module_loader.cpp
+  host/core/page_aligned.cpp
   host/core/srgb_encoding.cpp
   host/scene/scene.cpp
   host/scene/node_array.cpp

@@ -1,10 +1,13 @@
 // make_wrapping_buffer (cl/cl_objects.h): on a CPU device a page-aligned host array becomes the
 // buffer itself, with no copy (the buffer then reads what the host array holds now), a
 // misaligned one is copied as make_buffer copies it; and a frame's arrays, which the renderer
-// wraps, are page-aligned (core/page_aligned.h). The pixels through wrapped buffers are every
-// other device test's.
+// wraps, are page-aligned (core/page_aligned.h), the large ones in mappings advised for huge
+// pages. The pixels through wrapped buffers are every other device test's.
 #include <cstdint>
+#include <cstdio>
+#include <fstream>
 #include <numeric>
+#include <string>
 #include <vector>
 
 #include "cl/cl_objects.h"
@@ -84,6 +87,46 @@ TEST(WrappingBuffer, FrameArraysArePageAligned)
   EXPECT_TRUE(page_aligned(frame.bins.offset.data()));
   EXPECT_TRUE(page_aligned(frame.bins.node_index.data()));
   EXPECT_TRUE(page_aligned(frame.bins.pixel_mask.data()));
+}
+
+// The flags of the mapping that holds p, from /proc/self/smaps ("" when none holds it).
+std::string mapping_flags(const void* p)
+{
+  std::ifstream smaps("/proc/self/smaps");
+  const uintptr_t a = reinterpret_cast<uintptr_t>(p);
+  bool inside = false;
+  for (std::string line; std::getline(smaps, line);) {
+    uintptr_t lo = 0, hi = 0;
+    if (std::sscanf(line.c_str(), "%lx-%lx ", &lo, &hi) == 2 && line.find('-') < line.find(' ')) {
+      inside = a >= lo && a < hi;
+    } else if (inside && line.rfind("VmFlags:", 0) == 0) {
+      return line;
+    }
+  }
+  return "";
+}
+
+// Arrays of 2 MiB and more: 2 MiB-aligned and advised for huge pages (VmFlags "hg", whether or not
+// the system grants them); smaller ones keep the page-aligned heap block. Written and read back
+// across the whole length, grown by reallocation, and freed (the mapping goes).
+TEST(WrappingBuffer, LargeArraysAreAdvisedForHugePages)
+{
+  PageAlignedVector<uint64_t> small(kHugePage / sizeof(uint64_t) / 2);
+  EXPECT_TRUE(page_aligned(small.data()));
+  EXPECT_EQ(mapping_flags(small.data()).find(" hg"), std::string::npos) << mapping_flags(small.data());
+  PageAlignedVector<uint64_t> large(kHugePage / sizeof(uint64_t) * 3 / 2 + 5);
+  const void* first = large.data();
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(first) % kHugePage, 0u);
+  EXPECT_NE(mapping_flags(first).find(" hg"), std::string::npos) << mapping_flags(first);
+  for (size_t k = 0; k < large.size(); ++k) large[k] = k * 3;
+  large.resize(large.size() * 2, 7);  // a new mapping, the old one unmapped
+  for (size_t k = 0; k < large.size() / 2; ++k) ASSERT_EQ(large[k], k * 3) << k;
+  EXPECT_EQ(large.back(), 7u);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(large.data()) % kHugePage, 0u);
+  EXPECT_NE(mapping_flags(large.data()).find(" hg"), std::string::npos);
+  const void* second = large.data();
+  PageAlignedVector<uint64_t>().swap(large);
+  EXPECT_EQ(mapping_flags(second).find(" hg"), std::string::npos) << "the array's mapping outlived it";
 }
 
 }  // namespace

@@ -302,9 +302,21 @@ std::vector<float> overlap_counts(const Scene& scene)
   for (uint32_t i = 0; i < nodes.size(); ++i)
     if (nodes[i].strength > 0) order.push_back(i), largest = std::max(largest, nodes[i].radius);
   std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return nodes[a].centre.x < nodes[b].centre.x; });
+  size_t budget = kOverlapPairsPerNode * nodes.size();
+  // The pairs the sweep below would look at, node by node by binary search (the x distance
+  // to later nodes only grows), before it looks at any: a crowd (SPH frames: 3 ms of pair tests
+  // on 7.7k particles, for nothing) is known in a fraction of that.
+  size_t pairs = 0;
+  for (size_t a = 0; a < order.size() && pairs <= budget; ++a) {
+    const SceneNode& na = nodes[order[a]];
+    auto first_beyond = std::partition_point(order.begin() + a + 1, order.end(), [&](uint32_t b) {
+      return !(nodes[b].centre.x - na.centre.x >= na.radius + largest);
+    });
+    pairs += static_cast<size_t>(first_beyond - (order.begin() + a + 1));
+  }
+  if (pairs > budget) return {};
   std::vector<float> count(nodes.size(), 0);
   for (uint32_t i : order) count[i] = 1;
-  size_t budget = kOverlapPairsPerNode * nodes.size();
   for (size_t a = 0; a < order.size(); ++a) {
     const SceneNode& na = nodes[order[a]];
     for (size_t b = a + 1; b < order.size(); ++b) {
