@@ -119,7 +119,7 @@ uint64_t tile_pixel_mask(int ts, int tx, int ty, int j0, int j1, const int* span
 
 }  // namespace
 
-std::vector<uint32_t> depth_order(const RenderParams& p, const std::vector<cpu64::NodeT>& nodes)
+std::vector<uint32_t> depth_order(const RenderParams& p, const PageAlignedVector<cpu64::NodeT>& nodes)
 {
   std::vector<uint32_t> order(nodes.size());
   std::vector<float> key(nodes.size());
@@ -131,7 +131,7 @@ std::vector<uint32_t> depth_order(const RenderParams& p, const std::vector<cpu64
   return order;
 }
 
-TileBins bin_nodes(const RenderParams& p, const std::vector<cpu64::NodeT>& nodes, int threads)
+TileBins bin_nodes(const RenderParams& p, const PageAlignedVector<cpu64::NodeT>& nodes, int threads)
 {
   TileBins bins;
   bins.tiles_x = p.tiles_x;

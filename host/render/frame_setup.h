@@ -68,7 +68,7 @@ struct DeviceNodes {
 struct FrameSetup {
   RenderParams params{};
   PageAlignedVector<Node> nodes;       // centres relative to the camera, float
-  std::vector<cpu64::NodeT> nodes64;   // the same in double
+  PageAlignedVector<cpu64::NodeT> nodes64;  // the same in double (64 bytes a node: huge pages past 2 MiB)
   PageAlignedVector<float4> node_colors;  // empty, or one linear RGB colour per node (material.color_by)
   TileBins bins;                       // filled when binning == Host
   Binning binning = Binning::Host;
@@ -115,12 +115,12 @@ bool sphere_pixel_bounds(const RenderParams& params, glm::dvec3 centre, double r
 // Node indices front to back by the depth along the view axis where each support begins
 // (node_depth_key of the float node, ties by index): the order every node list handed to the
 // ray math must have (it stops gathering early).
-std::vector<uint32_t> depth_order(const RenderParams& params, const std::vector<cpu64::NodeT>& nodes);
+std::vector<uint32_t> depth_order(const RenderParams& params, const PageAlignedVector<cpu64::NodeT>& nodes);
 
 // The host binning: each node's rectangle from tile_bounds.h in float, exactly as the device.
 // With `threads` 2 and kBinningThreadEntries entries or more, two threads fill two bands of tile
 // rows (the same lists and masks as one).
-TileBins bin_nodes(const RenderParams& params, const std::vector<cpu64::NodeT>& nodes, int threads = 2);
+TileBins bin_nodes(const RenderParams& params, const PageAlignedVector<cpu64::NodeT>& nodes, int threads = 2);
 constexpr uint64_t kBinningThreadEntries = uint64_t{1} << 18;
 
 // Build-time defines that pick the frame's kernel variant (kernel, mode, method, ray cache
