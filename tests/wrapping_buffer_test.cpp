@@ -63,6 +63,36 @@ TEST(WrappingBuffer, MisalignedArrayIsCopied)
   EXPECT_EQ(seen[0], 1u);
 }
 
+// An output buffer over an aligned host array: what the device writes (here clEnqueueFillBuffer)
+// is in the array after read_wrapped_output, with no read-back; a misaligned array is left alone
+// and the device's own buffer holds the writes.
+TEST(WrappingBuffer, OutputBufferWritesIntoAnAlignedHostArray)
+{
+  ClRuntime& rt = runtime();
+  PageAlignedVector<uint32_t> host(4097, 7u);
+  const size_t bytes = 4096 * sizeof(uint32_t);
+  const uint32_t pattern = 0xC0FFEEu;
+  size_t total = 0;
+  ClBuffer in_place;
+  ASSERT_TRUE(make_wrapping_output_buffer(rt, in_place, bytes, host.data(), "test output", "-", total));
+  EXPECT_EQ(total, bytes);
+  cl_check(clEnqueueFillBuffer(rt.queue(), in_place.h, &pattern, sizeof pattern, 0, bytes, 0, nullptr, nullptr),
+           "clEnqueueFillBuffer(test)");
+  read_wrapped_output(rt, in_place.h, bytes, host.data(), "test output");
+  EXPECT_EQ(host[0], pattern);
+  EXPECT_EQ(host[4095], pattern);
+  EXPECT_EQ(host[4096], 7u) << "past the buffer";
+
+  PageAlignedVector<uint32_t> other(4097, 7u);
+  ClBuffer copied;
+  ASSERT_FALSE(make_wrapping_output_buffer(rt, copied, bytes, other.data() + 1, "test output", "-", total));
+  cl_check(clEnqueueFillBuffer(rt.queue(), copied.h, &pattern, sizeof pattern, 0, bytes, 0, nullptr, nullptr),
+           "clEnqueueFillBuffer(test)");
+  std::vector<uint32_t> seen = read_back(rt, copied.h, 4096);
+  EXPECT_EQ(seen[0], pattern);
+  EXPECT_EQ(other[1], 7u) << "a buffer that does not wrap the array never writes it";
+}
+
 TEST(WrappingBuffer, EmptyArrayGetsTheStandInBuffer)
 {
   ClRuntime& rt = runtime();

@@ -149,14 +149,43 @@ void make_buffer(ClRuntime& rt, ClBuffer& buf, size_t bytes, const void* data, c
   create_buffer(rt, buf, bytes, data, what, setting, total, read_write, false);
 }
 
+namespace {
+
+// Whether a buffer of `bytes` at `data` can be `data` itself on this device.
+bool can_wrap(ClRuntime& rt, const void* data, size_t bytes)
+{
+  const size_t align_bytes = rt.base_address_alignment();
+  return rt.device_info().type == "CPU" && data && bytes > 0 && align_bytes > 0 &&
+         reinterpret_cast<uintptr_t>(data) % align_bytes == 0;
+}
+
+}  // namespace
+
 bool make_wrapping_buffer(ClRuntime& rt, ClBuffer& buf, size_t bytes, const void* data, const char* what,
                           const char* setting, size_t& total)
 {
-  const size_t align_bytes = rt.base_address_alignment();
-  const bool wrap = rt.device_info().type == "CPU" && data && bytes > 0 && align_bytes > 0 &&
-                    reinterpret_cast<uintptr_t>(data) % align_bytes == 0;
+  const bool wrap = can_wrap(rt, data, bytes);
   create_buffer(rt, buf, bytes, data, what, setting, total, false, wrap);
   return wrap;
+}
+
+bool make_wrapping_output_buffer(ClRuntime& rt, ClBuffer& buf, size_t bytes, void* host, const char* what,
+                                 const char* setting, size_t& total)
+{
+  const bool wrap = can_wrap(rt, host, bytes);
+  create_buffer(rt, buf, bytes, wrap ? host : nullptr, what, setting, total, true, wrap);
+  return wrap;
+}
+
+void read_wrapped_output(ClRuntime& rt, cl_mem buf, size_t bytes, void* host, const char* what)
+{
+  cl_int err = CL_SUCCESS;
+  void* mapped = clEnqueueMapBuffer(rt.queue(), buf, CL_TRUE, CL_MAP_READ, 0, bytes, 0, nullptr, nullptr, &err);
+  if (err != CL_SUCCESS)
+    fail("OpenCL: clEnqueueMapBuffer(", what, ") failed with ", cl_error_name(err), " (", err, ")");
+  if (mapped != host) std::memcpy(host, mapped, bytes);  // an implementation that mapped a copy
+  cl_check(clEnqueueUnmapMemObject(rt.queue(), buf, mapped, 0, nullptr, nullptr), "clEnqueueUnmapMemObject");
+  cl_check(clFinish(rt.queue()), "clFinish(unmap)");
 }
 
 ClKernel make_kernel(cl_program program, const char* name)

@@ -76,6 +76,17 @@ void make_buffer(ClRuntime& rt, ClBuffer& buf, size_t bytes, const void* data, c
 bool make_wrapping_buffer(ClRuntime& rt, ClBuffer& buf, size_t bytes, const void* data, const char* what,
                           const char* setting, size_t& total);
 
+// An output buffer as make_buffer(..., nullptr, ..., read_write = true) makes it, except that on a
+// device sharing the host's memory it is `host` itself where that is aligned as
+// make_wrapping_buffer needs: the device's results land in `host` (12.6 MB of pixel results at
+// 512^2 that are then neither allocated by the driver nor copied back). `host` must hold `bytes`
+// and outlive the buffer; read it after read_wrapped_output. Returns true where it wrapped.
+bool make_wrapping_output_buffer(ClRuntime& rt, ClBuffer& buf, size_t bytes, void* host, const char* what,
+                                 const char* setting, size_t& total);
+// Waits for the commands before it and makes the device's writes to a wrapped output buffer
+// visible in its host array (a blocking map, which on a CPU device copies nothing, and unmap).
+void read_wrapped_output(ClRuntime& rt, cl_mem buf, size_t bytes, void* host, const char* what);
+
 ClKernel make_kernel(cl_program program, const char* name);
 
 // The OpenCL image that shares a GL texture's storage (cl_khr_gl_sharing; the context must

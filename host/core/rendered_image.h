@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/page_aligned.h"
 #include "core/shared_types_host.h"
 
 namespace bc {
@@ -29,7 +30,9 @@ struct RenderStats {
 
 struct RenderedImage {
   int width = 0, height = 0;
-  std::vector<PixelResult> pixels;  // row-major, j from the top; empty when the render kept them on the device
+  // Row-major, j from the top; empty when the render kept them on the device. Page-aligned: on a
+  // CPU device the render writes them in place (make_wrapping_output_buffer, cl/cl_objects.h).
+  PageAlignedVector<PixelResult> pixels;
   // The shaded image as 8-bit sRGB RGBA (the PNG's bytes), when the renderer packed it on the
   // device; empty otherwise, and then made from `pixels` where needed (core/srgb_encoding.h).
   std::vector<uint8_t> rgba8;

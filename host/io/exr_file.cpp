@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "core/module_loader.h"
+#include "core/page_aligned.h"
 #include "io/exr_image_module.h"
 
 namespace bc {
@@ -50,7 +51,7 @@ void write_aov_exr(const std::string& path, const RenderedImage& img, ExrCompres
   if (img.width <= 0 || img.height <= 0 || img.pixels.size() != static_cast<size_t>(img.width) * img.height)
     fail(path, ": cannot write a ", img.width, "x", img.height, " image of ", img.pixels.size(), " pixels");
   const size_t n = img.pixels.size();
-  std::vector<float> floats(n * kExrChannelCount);
+  PageAlignedVector<float> floats(n * kExrChannelCount);  // 12.6 MB at 512^2: huge pages (core/page_aligned.h)
   for (size_t k = 0; k < n; ++k) {
     const PixelResult& p = img.pixels[k];
     float* o = &floats[k * kExrChannelCount];

@@ -61,7 +61,7 @@ RenderStats stats_of_counts(const PixelCount* c, size_t rays)
 
 }  // namespace
 
-RenderStats summarize(const std::vector<PixelResult>& pixels)
+RenderStats summarize(const PageAlignedVector<PixelResult>& pixels)
 {
   PixelCount c[BC_PIXEL_COUNTS] = {};
   for (const PixelResult& p : pixels) count_pixel(p, c);
@@ -109,8 +109,13 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
                              "(camera.width, camera.height)";
   size_t total = 0;
   ClBuffer params, nodes, colors, host_offsets, host_indices, host_masks, out;
-  // Those buffers may wrap fs's arrays (make_wrapping_buffer): every way out of here waits for
-  // the commands that read them, a blocking read on return and this on an error.
+  // The result; its pixels may be the output buffer itself (make_wrapping_output_buffer), so it is
+  // made before the guard below, which then outlives it.
+  RenderedImage img;
+  img.width = p.width;
+  img.height = p.height;
+  // Those buffers may wrap fs's arrays and img's (make_wrapping_buffer): every way out of here
+  // waits for the commands that use them, a blocking read on return and this on an error.
   FinishOnUnwind finish_on_unwind{runtime_.queue()};
   RenderStats stats;
 
@@ -184,6 +189,7 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
   double build_seconds = seconds_since(t_build);
 
   auto t_render = Clock::now();
+  bool out_in_place = false;
   ClBuffer boundary, first_code, packed;
   if (outputs.rgba8 || outputs.gl_image) {
     const Srgb8Table& table = srgb8_table();
@@ -198,7 +204,13 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
     cl_mem args[] = {params.h, nodes.h, offsets, indices, masks, colors.h, packed.h, out.h, boundary.h, first_code.h};
     for (cl_uint a = 0; a < 10; ++a) set_arg(kernel.h, a, args[a]);
   } else {
-    make_buffer(runtime_, out, pixels * sizeof(PixelResult), nullptr, "pixel results", smaller_image, total, true);
+    // The pixels the caller reads: on a CPU device the kernel writes them into img.pixels itself.
+    if (outputs.read_pixels) img.pixels.resize(pixels);
+    out_in_place = outputs.read_pixels && make_wrapping_output_buffer(runtime_, out, pixels * sizeof(PixelResult),
+                                                                      img.pixels.data(), "pixel results",
+                                                                      smaller_image, total);
+    if (!out_in_place)
+      make_buffer(runtime_, out, pixels * sizeof(PixelResult), nullptr, "pixel results", smaller_image, total, true);
     cl_mem args[] = {params.h, nodes.h, offsets, indices, masks, colors.h, out.h};
     for (cl_uint a = 0; a < 7; ++a) set_arg(kernel.h, a, args[a]);
   }
@@ -213,9 +225,6 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
              "clEnqueueNDRangeKernel(render_tiles)");
   }
 
-  RenderedImage img;
-  img.width = p.width;
-  img.height = p.height;
   if (outputs.rgba8 || outputs.gl_image) {
     if (outputs.rgba8) {
       if (!image_only) {
@@ -248,10 +257,14 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
   }
   RenderStats counted;
   if (outputs.read_pixels) {
-    img.pixels.resize(pixels);
-    cl_check(clEnqueueReadBuffer(runtime_.queue(), out.h, CL_TRUE, 0, pixels * sizeof(PixelResult),
-                                 img.pixels.data(), 0, nullptr, nullptr),
-             "clEnqueueReadBuffer(pixel results)");
+    if (out_in_place) {
+      read_wrapped_output(runtime_, out.h, pixels * sizeof(PixelResult), img.pixels.data(), "pixel results");
+    } else {
+      img.pixels.resize(pixels);
+      cl_check(clEnqueueReadBuffer(runtime_.queue(), out.h, CL_TRUE, 0, pixels * sizeof(PixelResult),
+                                   img.pixels.data(), 0, nullptr, nullptr),
+               "clEnqueueReadBuffer(pixel results)");
+    }
     counted = summarize(img.pixels);
   } else {
     // The counts on the device: the pixels stay there.

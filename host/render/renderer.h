@@ -13,7 +13,7 @@
 namespace bc {
 
 // Counts statuses, fallbacks and evaluations.
-RenderStats summarize(const std::vector<PixelResult>& pixels);
+RenderStats summarize(const PageAlignedVector<PixelResult>& pixels);
 
 // What a device render delivers besides (or instead of) the per-pixel results.
 struct RenderOutputs {
