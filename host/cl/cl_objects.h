@@ -79,8 +79,9 @@ bool make_wrapping_buffer(ClRuntime& rt, ClBuffer& buf, size_t bytes, const void
 // An output buffer as make_buffer(..., nullptr, ..., read_write = true) makes it, except that on a
 // device sharing the host's memory it is `host` itself where that is aligned as
 // make_wrapping_buffer needs: the device's results land in `host` (12.6 MB of pixel results at
-// 512^2 that are then neither allocated by the driver nor copied back). `host` must hold `bytes`
-// and outlive the buffer; read it after read_wrapped_output. Returns true where it wrapped.
+// 512^2 that are then neither allocated by the driver nor copied back). `host` (null: never
+// wrapped) must hold `bytes` and outlive the buffer; read it after read_wrapped_output. Returns
+// true where it wrapped; else the buffer is the device's own and `host` is left alone.
 bool make_wrapping_output_buffer(ClRuntime& rt, ClBuffer& buf, size_t bytes, void* host, const char* what,
                                  const char* setting, size_t& total);
 // Waits for the commands before it and makes the device's writes to a wrapped output buffer

@@ -114,6 +114,7 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
   RenderedImage img;
   img.width = p.width;
   img.height = p.height;
+  PageAlignedVector<cl_uint> ray_records;  // the image-only render's per-ray counts, on a CPU device
   // Those buffers may wrap fs's arrays and img's (make_wrapping_buffer): every way out of here
   // waits for the commands that use them, a blocking read on return and this on an error.
   FinishOnUnwind finish_on_unwind{runtime_.queue()};
@@ -200,17 +201,20 @@ RenderedImage DeviceRenderer::render(const FrameSetup& fs, const RenderOutputs& 
   }
   if (outputs.rgba8) make_buffer(runtime_, packed, pixels * 4, nullptr, "8-bit RGBA image", smaller_image, total);
   if (image_only) {
-    make_buffer(runtime_, out, pixels * 4 * sizeof(cl_uint), nullptr, "ray records", smaller_image, total, true);
+    // Read only by count_rays: on a CPU device in a host array of huge pages (4 MB at 512^2 that
+    // the driver's allocation took in 1000 first-touch faults inside the kernel).
+    ray_records.resize(pixels * 4);
+    if (!make_wrapping_output_buffer(runtime_, out, pixels * 4 * sizeof(cl_uint), ray_records.data(), "ray records",
+                                     smaller_image, total))
+      PageAlignedVector<cl_uint>().swap(ray_records);  // the device's own buffer holds them
     cl_mem args[] = {params.h, nodes.h, offsets, indices, masks, colors.h, packed.h, out.h, boundary.h, first_code.h};
     for (cl_uint a = 0; a < 10; ++a) set_arg(kernel.h, a, args[a]);
   } else {
     // The pixels the caller reads: on a CPU device the kernel writes them into img.pixels itself.
     if (outputs.read_pixels) img.pixels.resize(pixels);
-    out_in_place = outputs.read_pixels && make_wrapping_output_buffer(runtime_, out, pixels * sizeof(PixelResult),
-                                                                      img.pixels.data(), "pixel results",
-                                                                      smaller_image, total);
-    if (!out_in_place)
-      make_buffer(runtime_, out, pixels * sizeof(PixelResult), nullptr, "pixel results", smaller_image, total, true);
+    out_in_place = make_wrapping_output_buffer(runtime_, out, pixels * sizeof(PixelResult),
+                                               outputs.read_pixels ? img.pixels.data() : nullptr, "pixel results",
+                                               smaller_image, total);
     cl_mem args[] = {params.h, nodes.h, offsets, indices, masks, colors.h, out.h};
     for (cl_uint a = 0; a < 7; ++a) set_arg(kernel.h, a, args[a]);
   }
