@@ -21,7 +21,7 @@ void* allocate_huge_pages(std::size_t bytes)
   const std::uintptr_t begin = reinterpret_cast<std::uintptr_t>(raw);
   const std::uintptr_t aligned = (begin + kHugePage - 1) / kHugePage * kHugePage;
   if (aligned > begin) munmap(raw, aligned - begin);
-  if (aligned + size < begin + size + kHugePage) munmap(reinterpret_cast<void*>(aligned + size), begin + kHugePage - aligned);
+  munmap(reinterpret_cast<void*>(aligned + size), begin + kHugePage - aligned);  // the tail: 4 KiB to a huge page
   void* p = reinterpret_cast<void*>(aligned);
   madvise(p, size, MADV_HUGEPAGE);  // advice only: where the kernel has none, 4 KiB pages
   return p;
