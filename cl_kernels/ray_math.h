@@ -53,7 +53,9 @@ typedef struct {
   int span_count;                 /* with one_span: the entries with a hull */
   real span_lo, span_hi;
   real block_from[BC_CACHE_BLOCKS]; /* where blocks k.. of the lanes may begin to contribute */
-  uint node[BC_RAY_CAPACITY];     /* the cached nodes' indices, for the normal */
+  real perp_x[BC_RAY_CAPACITY];   /* centre - b dir (from the camera): the normal's lateral part */
+  real perp_y[BC_RAY_CAPACITY];
+  real perp_z[BC_RAY_CAPACITY];
   int count;                      /* entries in the cache */
   int streaming;                  /* 1: the window holds more nodes than the cache */
   vec3r dir;
@@ -173,8 +175,9 @@ BC_FN vec3r node_centre(BC_GLOBAL const NodeT* n)
 }
 
 /* The node (centre c, support radius r, 1/R^2, strength s) as seen by the ray, t measured from
- * origin_t; 0 when the ray misses its support. */
-BC_FN int ray_node_along(vec3r c, real r, real inv_r2, real s, vec3r dir, real origin_t, RayNode* out, real* h_out)
+ * origin_t; 0 when the ray misses its support. *perp_out: c's part across the ray. */
+BC_FN int ray_node_across(vec3r c, real r, real inv_r2, real s, vec3r dir, real origin_t, RayNode* out, real* h_out,
+                          vec3r* perp_out)
 {
   real b = dot_xyz(c, dir);
   vec3r perp = c - b * dir; /* direct, not |c|^2 - b^2, which cancels for far nodes */
@@ -185,7 +188,14 @@ BC_FN int ray_node_along(vec3r c, real r, real inv_r2, real s, vec3r dir, real o
   out->hq = h * inv_r2;
   out->s = s;
   *h_out = h;
+  *perp_out = perp;
   return 1;
+}
+
+BC_FN int ray_node_along(vec3r c, real r, real inv_r2, real s, vec3r dir, real origin_t, RayNode* out, real* h_out)
+{
+  vec3r perp;
+  return ray_node_across(c, r, inv_r2, s, dir, origin_t, out, h_out, &perp);
 }
 
 BC_FN int ray_node_make(BC_GLOBAL const NodeT* n, vec3r dir, real origin_t, RayNode* out, real* h_out)
@@ -636,13 +646,11 @@ BC_FN real t_resolution(real t) { return 4 * BC_REAL_EPS * fabs(t); }
 #define BC_TS_NAME(x) x
 #define BC_TS_NODE(rs, i) ((rs)->nodes[(rs)->list[i]])
 #define BC_TS_KEY(rs, i) (dot_xyz(node_centre(&BC_TS_NODE(rs, i)), (rs)->forward) - BC_TS_NODE(rs, i).centre_radius.w)
-#define BC_TS_INDEX(rs, i) ((rs)->list[i])
 #include "tile_scan.inc"
 #ifdef BC_TILE_STAGING
 #define BC_TS_NAME(x) x##_staged
 #define BC_TS_NODE(rs, i) ((rs)->stage.nodes[i])
 #define BC_TS_KEY(rs, i) ((rs)->stage.key[i])
-#define BC_TS_INDEX(rs, i) ((rs)->stage.index[i])
 #include "tile_scan.inc"
 /* The stage holds the whole list, or the tile reads the global one: a choice per tile, the same
  * for the whole work-group. */
@@ -745,19 +753,81 @@ BC_FN void accum_gradient(BC_CONSTANT const RenderParams* p, BC_GLOBAL const Nod
 }
 
 /* Outward unit normal at x = t·dir: -grad F / |grad F|, over the ray's cache when it holds
- * every node there, else over the tile list. */
+ * every node there, else over the tile list. Over the cache, from its records in lanes as
+ * accum_cache sums: x - c = (t - b) dir - perp, so grad K = w ((t - b) dir - perp) with
+ * w = s k'(q) 2/R^2, and the sums of w (t - b) and of w perp give the gradient. */
 BC_FN vec3r field_normal(BC_CONSTANT const RenderParams* p, const RaySet* rs, real t)
 {
-  vec3r x = t * rs->dir, o = rs->origin_t * rs->dir;
   GradientAccum a;
   a.s1 = 0;
   a.s2 = 0;
   a.g1 = make_vec3r(0, 0, 0);
   a.g2 = make_vec3r(0, 0, 0);
   if (!rs->streaming) {
+    /* per sum: the along-ray part, then the lateral x, y, z */
+    real along1 = 0, along2 = 0;
     int reach = ray_cache_reach(rs, t);
-    for (int i = 0; i < reach; ++i) accum_gradient(p, &rs->nodes[rs->node[i]], o, x, &a);
+    int full = reach - reach % BC_LANES;
+    if (full > 0) {
+      lanes_t s1 = 0, s2 = 0, al1 = 0, al2 = 0, x1 = 0, y1 = 0, z1 = 0, x2 = 0, y2 = 0, z2 = 0;
+      for (int base = 0; base < full; base += BC_LANES) {
+        lanes_t b = BC_LANES_LOAD(rs->rec_b + base), inv_r2 = BC_LANES_LOAD(rs->rec_inv_r2 + base);
+        lanes_t hq = BC_LANES_LOAD(rs->rec_hq + base), sv = BC_LANES_LOAD(rs->rec_s + base);
+        lanes_t dt = t - b;
+        lanes_t q = dt * dt * inv_r2 + hq;
+        lanes_t k, dk;
+        kernel_value_slope_lanes(p, q, &k, &dk);
+        k *= sv;
+        lanes_t w = sv * dk * 2 * inv_r2;
+        lanes_t px = BC_LANES_LOAD(rs->perp_x + base), py = BC_LANES_LOAD(rs->perp_y + base);
+        lanes_t pz = BC_LANES_LOAD(rs->perp_z + base);
+        s1 += k;
+        al1 += w * dt;
+        x1 += w * px;
+        y1 += w * py;
+        z1 += w * pz;
+        if (BC_MODE_OF(p) == BC_MODE_RATIO) {
+          lanes_t w2 = 2 * k * w;
+          s2 += k * k;
+          al2 += w2 * dt;
+          x2 += w2 * px;
+          y2 += w2 * py;
+          z2 += w2 * pz;
+        }
+      }
+      a.s1 = BC_LANES_FOLD(BC_LANES_ADD, a.s1, s1);
+      along1 = BC_LANES_FOLD(BC_LANES_ADD, along1, al1);
+      a.g1.x = BC_LANES_FOLD(BC_LANES_ADD, a.g1.x, x1);
+      a.g1.y = BC_LANES_FOLD(BC_LANES_ADD, a.g1.y, y1);
+      a.g1.z = BC_LANES_FOLD(BC_LANES_ADD, a.g1.z, z1);
+      if (BC_MODE_OF(p) == BC_MODE_RATIO) {
+        a.s2 = BC_LANES_FOLD(BC_LANES_ADD, a.s2, s2);
+        along2 = BC_LANES_FOLD(BC_LANES_ADD, along2, al2);
+        a.g2.x = BC_LANES_FOLD(BC_LANES_ADD, a.g2.x, x2);
+        a.g2.y = BC_LANES_FOLD(BC_LANES_ADD, a.g2.y, y2);
+        a.g2.z = BC_LANES_FOLD(BC_LANES_ADD, a.g2.z, z2);
+      }
+    }
+    for (int i = full; i < reach; ++i) {
+      real dt = t - rs->rec_b[i];
+      real q = dt * dt * rs->rec_inv_r2[i] + rs->rec_hq[i];
+      if (q >= 1) continue;
+      real s = rs->rec_s[i];
+      real k = s * kernel_value(p, q);
+      real w = s * kernel_slope(p, q) * 2 * rs->rec_inv_r2[i];
+      vec3r perp = make_vec3r(rs->perp_x[i], rs->perp_y[i], rs->perp_z[i]);
+      a.s1 += k;
+      along1 += w * dt;
+      a.g1 = a.g1 + w * perp;
+      a.s2 += k * k;
+      along2 += 2 * k * w * dt;
+      a.g2 = a.g2 + (2 * k * w) * perp;
+    }
+    /* the lateral sums were of w perp; grad = along dir - lateral */
+    a.g1 = along1 * rs->dir - a.g1;
+    a.g2 = along2 * rs->dir - a.g2;
   } else {
+    vec3r x = t * rs->dir, o = rs->origin_t * rs->dir;
     for (uint i = 0; i < rs->list_count; ++i) accum_gradient(p, &rs->nodes[rs->list[i]], o, x, &a);
   }
   vec3r grad = a.g1;

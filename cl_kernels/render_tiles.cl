@@ -47,11 +47,10 @@ __kernel BC_RAY_KERNEL_ATTRIBUTES void render_tiles(__constant RenderParams* par
 #ifdef BC_TILE_STAGING
   __local Node stage_nodes[BC_TILE_STAGE_CAPACITY];
   __local float stage_key[BC_TILE_STAGE_CAPACITY];
-  __local uint stage_index[BC_TILE_STAGE_CAPACITY];
   TileStage stage;
   /* Before the image test: every work-item of the group reaches the barrier inside. */
   int staged = stage_tile(nodes, tile_nodes + begin, end - begin, params->forward.xyz, stage_nodes, stage_key,
-                          stage_index, &stage);
+                          &stage);
 #endif
   if (i >= params->width || j >= params->height) return;
   vec3r dir = camera_ray(params, i, j);

@@ -4,7 +4,6 @@
  *   BC_TS_NAME(x)       the functions' names
  *   BC_TS_NODE(rs, i)   list entry i's node (an lvalue with centre_radius and strength_hull)
  *   BC_TS_KEY(rs, i)    the depth along the view axis where its support begins (tile_bounds.h)
- *   BC_TS_INDEX(rs, i)  its index in the node buffer
  * and this file undefines them. */
 
 /* An entry whose pixel mask leaves this ray's pixel out: its support misses the ray, so the
@@ -46,10 +45,11 @@ BC_GATHER_FN int BC_TS_NAME(ray_gather)(RaySet* rs, int window, real w0, real w1
     }
     RayNode r;
     real h;
+    vec3r perp;
     vec3r c = make_vec3r(BC_TS_NODE(rs, i).centre_radius.x, BC_TS_NODE(rs, i).centre_radius.y,
                          BC_TS_NODE(rs, i).centre_radius.z);
-    if (!ray_node_along(c, radius, BC_TS_NODE(rs, i).strength_hull.w, BC_TS_NODE(rs, i).strength_hull.x, rs->dir,
-                        rs->origin_t, &r, &h))
+    if (!ray_node_across(c, radius, BC_TS_NODE(rs, i).strength_hull.w, BC_TS_NODE(rs, i).strength_hull.x, rs->dir,
+                         rs->origin_t, &r, &h, &perp))
       continue;
     real r2 = radius * radius; /* its own statement: not contracted into an fma with - h */
     real reach = sqrt(r2 - h);
@@ -77,7 +77,9 @@ BC_GATHER_FN int BC_TS_NAME(ray_gather)(RaySet* rs, int window, real w0, real w1
       rs->hull_in[stored] = hin;
       rs->hull_out[stored] = hout;
       rs->solo_gap[stored] = solo * solo - h; /* the guess's square root waits for solve_cluster */
-      rs->node[stored] = BC_TS_INDEX(rs, i);
+      rs->perp_x[stored] = perp.x;
+      rs->perp_y[stored] = perp.y;
+      rs->perp_z[stored] = perp.z;
       ++stored;
       if (hin != BC_REAL_MAX) {
         one_span = one_span && (span_lo == BC_REAL_MAX || (hin <= span_hi && hout >= span_lo));
@@ -135,4 +137,3 @@ BC_FN real BC_TS_NAME(ray_entry)(const RaySet* rs)
 #undef BC_TS_NAME
 #undef BC_TS_NODE
 #undef BC_TS_KEY
-#undef BC_TS_INDEX

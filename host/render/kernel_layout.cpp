@@ -5,6 +5,9 @@
 #include "core/error.h"
 #include "core/shared_types_host.h"
 
+static_assert(bc::kTileStageBytesPerNode == sizeof(Node) + sizeof(float),
+              "the stage holds each node and its depth key (cl_kernels/tile_stage.h)");
+
 namespace bc {
 namespace {
 

@@ -35,8 +35,8 @@ struct KernelLayout {
   std::string reason;          // why, for the log: "PoCL CPU: vectorises loops inside a work-item", ...
 };
 
-// Local memory per staged node: the Node, its depth key and its index.
-constexpr int kTileStageBytesPerNode = 40;
+// Local memory per staged node: the Node and its depth key.
+constexpr int kTileStageBytesPerNode = 36;
 
 // From the device, then the overrides (a bad override fails naming the variable).
 KernelLayout kernel_layout(const DeviceInfo& device);
