@@ -260,19 +260,27 @@ BC_FN void accum_point(BC_CONSTANT const RenderParams* p, FieldAccum* a, RayNode
 #else
 #define BC_GATHER_FN BC_FN
 #endif
+/* The cache's block of lanes at base, at t: dt = t - b, 1/R^2, the strength s, s k(q) and
+ * k'(q) (the point sums and the normal scale the slope each their own way). */
+BC_FN void cache_block_terms(BC_CONSTANT const RenderParams* p, const RaySet* rs, int base, real t, lanes_t* dt,
+                             lanes_t* inv_r2, lanes_t* sv, lanes_t* k, lanes_t* dk)
+{
+  *inv_r2 = BC_LANES_LOAD(rs->rec_inv_r2 + base);
+  *sv = BC_LANES_LOAD(rs->rec_s + base);
+  *dt = t - BC_LANES_LOAD(rs->rec_b + base);
+  lanes_t q = *dt * *dt * *inv_r2 + BC_LANES_LOAD(rs->rec_hq + base);
+  kernel_value_slope_lanes(p, q, k, dk);
+  *k *= *sv;
+}
+
 BC_FN void accum_cache(BC_CONSTANT const RenderParams* p, const RaySet* rs, real t, FieldAccum* a)
 {
   lanes_t s1 = 0, d1 = 0, s2 = 0, d2 = 0;
   int reach = ray_cache_reach(rs, t);
   int full = reach - reach % BC_LANES;
   for (int base = 0; base < full; base += BC_LANES) {
-    lanes_t b = BC_LANES_LOAD(rs->rec_b + base), inv_r2 = BC_LANES_LOAD(rs->rec_inv_r2 + base);
-    lanes_t hq = BC_LANES_LOAD(rs->rec_hq + base), sv = BC_LANES_LOAD(rs->rec_s + base);
-    lanes_t dt = t - b;
-    lanes_t q = dt * dt * inv_r2 + hq;
-    lanes_t k, dk;
-    kernel_value_slope_lanes(p, q, &k, &dk);
-    k *= sv;
+    lanes_t dt, inv_r2, sv, k, dk;
+    cache_block_terms(p, rs, base, t, &dt, &inv_r2, &sv, &k, &dk);
     dk *= sv * 2 * dt * inv_r2;
     s1 += k;
     d1 += dk;
@@ -771,13 +779,8 @@ BC_FN vec3r field_normal(BC_CONSTANT const RenderParams* p, const RaySet* rs, re
     if (full > 0) {
       lanes_t s1 = 0, s2 = 0, al1 = 0, al2 = 0, x1 = 0, y1 = 0, z1 = 0, x2 = 0, y2 = 0, z2 = 0;
       for (int base = 0; base < full; base += BC_LANES) {
-        lanes_t b = BC_LANES_LOAD(rs->rec_b + base), inv_r2 = BC_LANES_LOAD(rs->rec_inv_r2 + base);
-        lanes_t hq = BC_LANES_LOAD(rs->rec_hq + base), sv = BC_LANES_LOAD(rs->rec_s + base);
-        lanes_t dt = t - b;
-        lanes_t q = dt * dt * inv_r2 + hq;
-        lanes_t k, dk;
-        kernel_value_slope_lanes(p, q, &k, &dk);
-        k *= sv;
+        lanes_t dt, inv_r2, sv, k, dk;
+        cache_block_terms(p, rs, base, t, &dt, &inv_r2, &sv, &k, &dk);
         lanes_t w = sv * dk * 2 * inv_r2;
         lanes_t px = BC_LANES_LOAD(rs->perp_x + base), py = BC_LANES_LOAD(rs->perp_y + base);
         lanes_t pz = BC_LANES_LOAD(rs->perp_z + base);
