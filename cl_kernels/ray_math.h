@@ -744,20 +744,24 @@ typedef struct {
   vec3r g1, g2;
 } GradientAccum;
 
-/* x: the point relative to `o`, the ray's rebased origin (both relative to the camera). */
-BC_FN void accum_gradient(BC_CONSTANT const RenderParams* p, BC_GLOBAL const NodeT* n, vec3r o, vec3r x,
-                          GradientAccum* a)
+/* One node's value and gradient at the point d = x - centre (1/R^2, strength s). */
+BC_FN void accum_gradient_at(BC_CONSTANT const RenderParams* p, vec3r d, real inv_r2, real s, GradientAccum* a)
 {
-  vec3r d = x - (node_centre(n) - o);
-  real q = dot_xyz(d, d) * n->strength_hull.w;
+  real q = dot_xyz(d, d) * inv_r2;
   if (q >= 1) return;
-  real s = n->strength_hull.x;
   real k = s * kernel_value(p, q);
-  vec3r gk = (s * kernel_slope(p, q) * 2 * n->strength_hull.w) * d;
+  vec3r gk = (s * kernel_slope(p, q) * 2 * inv_r2) * d;
   a->s1 += k;
   a->g1 = a->g1 + gk;
   a->s2 += k * k;
   a->g2 = a->g2 + (2 * k) * gk;
+}
+
+/* x: the point relative to `o`, the ray's rebased origin (both relative to the camera). */
+BC_FN void accum_gradient(BC_CONSTANT const RenderParams* p, BC_GLOBAL const NodeT* n, vec3r o, vec3r x,
+                          GradientAccum* a)
+{
+  accum_gradient_at(p, x - (node_centre(n) - o), n->strength_hull.w, n->strength_hull.x, a);
 }
 
 /* Outward unit normal at x = t·dir: -grad F / |grad F|, over the ray's cache when it holds
@@ -772,11 +776,10 @@ BC_FN vec3r field_normal(BC_CONSTANT const RenderParams* p, const RaySet* rs, re
   a.g1 = make_vec3r(0, 0, 0);
   a.g2 = make_vec3r(0, 0, 0);
   if (!rs->streaming) {
-    /* per sum: the along-ray part, then the lateral x, y, z */
-    real along1 = 0, along2 = 0;
     int reach = ray_cache_reach(rs, t);
     int full = reach - reach % BC_LANES;
     if (full > 0) {
+      /* per sum: the along-ray part and the lateral x, y, z */
       lanes_t s1 = 0, s2 = 0, al1 = 0, al2 = 0, x1 = 0, y1 = 0, z1 = 0, x2 = 0, y2 = 0, z2 = 0;
       for (int base = 0; base < full; base += BC_LANES) {
         lanes_t dt, inv_r2, sv, k, dk;
@@ -798,37 +801,24 @@ BC_FN vec3r field_normal(BC_CONSTANT const RenderParams* p, const RaySet* rs, re
           z2 += w2 * pz;
         }
       }
-      a.s1 = BC_LANES_FOLD(BC_LANES_ADD, a.s1, s1);
-      along1 = BC_LANES_FOLD(BC_LANES_ADD, along1, al1);
-      a.g1.x = BC_LANES_FOLD(BC_LANES_ADD, a.g1.x, x1);
-      a.g1.y = BC_LANES_FOLD(BC_LANES_ADD, a.g1.y, y1);
-      a.g1.z = BC_LANES_FOLD(BC_LANES_ADD, a.g1.z, z1);
+      /* grad = (sum w (t - b)) dir - sum w perp */
+      vec3r lateral1 = make_vec3r(BC_LANES_FOLD(BC_LANES_ADD, BC_REAL(0), x1),
+                                  BC_LANES_FOLD(BC_LANES_ADD, BC_REAL(0), y1),
+                                  BC_LANES_FOLD(BC_LANES_ADD, BC_REAL(0), z1));
+      a.s1 = BC_LANES_FOLD(BC_LANES_ADD, BC_REAL(0), s1);
+      a.g1 = BC_LANES_FOLD(BC_LANES_ADD, BC_REAL(0), al1) * rs->dir - lateral1;
       if (BC_MODE_OF(p) == BC_MODE_RATIO) {
-        a.s2 = BC_LANES_FOLD(BC_LANES_ADD, a.s2, s2);
-        along2 = BC_LANES_FOLD(BC_LANES_ADD, along2, al2);
-        a.g2.x = BC_LANES_FOLD(BC_LANES_ADD, a.g2.x, x2);
-        a.g2.y = BC_LANES_FOLD(BC_LANES_ADD, a.g2.y, y2);
-        a.g2.z = BC_LANES_FOLD(BC_LANES_ADD, a.g2.z, z2);
+        vec3r lateral2 = make_vec3r(BC_LANES_FOLD(BC_LANES_ADD, BC_REAL(0), x2),
+                                    BC_LANES_FOLD(BC_LANES_ADD, BC_REAL(0), y2),
+                                    BC_LANES_FOLD(BC_LANES_ADD, BC_REAL(0), z2));
+        a.s2 = BC_LANES_FOLD(BC_LANES_ADD, BC_REAL(0), s2);
+        a.g2 = BC_LANES_FOLD(BC_LANES_ADD, BC_REAL(0), al2) * rs->dir - lateral2;
       }
     }
     for (int i = full; i < reach; ++i) {
-      real dt = t - rs->rec_b[i];
-      real q = dt * dt * rs->rec_inv_r2[i] + rs->rec_hq[i];
-      if (q >= 1) continue;
-      real s = rs->rec_s[i];
-      real k = s * kernel_value(p, q);
-      real w = s * kernel_slope(p, q) * 2 * rs->rec_inv_r2[i];
       vec3r perp = make_vec3r(rs->perp_x[i], rs->perp_y[i], rs->perp_z[i]);
-      a.s1 += k;
-      along1 += w * dt;
-      a.g1 = a.g1 + w * perp;
-      a.s2 += k * k;
-      along2 += 2 * k * w * dt;
-      a.g2 = a.g2 + (2 * k * w) * perp;
+      accum_gradient_at(p, (t - rs->rec_b[i]) * rs->dir - perp, rs->rec_inv_r2[i], rs->rec_s[i], &a);
     }
-    /* the lateral sums were of w perp; grad = along dir - lateral */
-    a.g1 = along1 * rs->dir - a.g1;
-    a.g2 = along2 * rs->dir - a.g2;
   } else {
     vec3r x = t * rs->dir, o = rs->origin_t * rs->dir;
     for (uint i = 0; i < rs->list_count; ++i) accum_gradient(p, &rs->nodes[rs->list[i]], o, x, &a);
